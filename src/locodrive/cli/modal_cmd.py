@@ -1,0 +1,75 @@
+"""``locodrive modal``: the modal table of the paper's Tab. 3 at an operating point."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+
+from ..analysis.modal import modal_analysis
+from ..drive.system import drive_system
+from ..errors import ModelError
+from ..export.records import modal_records, operating_point_record
+from .common import add_model_options, add_operating_options, load, operating_point
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the command to the parser."""
+    p = sub.add_parser(
+        "modal", help="natural frequencies, damped eigenvalues and mode characteristics (Tab. 3)"
+    )
+    add_model_options(p)
+    add_operating_options(p)
+    p.add_argument("--modes", type=int, default=10, metavar="N", help="number of modes (default 10)")
+    p.add_argument("--format", choices=("table", "csv", "json"), default="table")
+    p.set_defaults(run=run)
+
+
+def _eigenvalue_text(alpha: float, beta: float) -> str:
+    return f"{alpha:.4g} ± i{beta:.5g}"
+
+
+def render_table(model_name: str, op: dict, rows: list[dict]) -> str:
+    """Tab. 3 as text."""
+    lines = [
+        f"{model_name}",
+        f"operating point: s0 = {op['creepage']:g}, v = {op['speed_kmh']:g} km/h,"
+        f" N0 = {op['wheel_load_n']:g} N"
+        f"  (rotor {op['rotor_speed_rpm']:.0f} rpm, mu = {op['adhesion_coefficient']:.4f},"
+        f" b = {op['adhesion_damping_n_m_s_per_rad']:.4g} N m s/rad per wheel)",
+        "",
+        f"{'v':>3}  {'f_v [Hz]':>9}  {'lambda_v = alpha ± i beta [Hz]':>32}  {'D_v':>9}  characteristic",
+    ]
+    for r in rows:
+        eig = _eigenvalue_text(r["alpha_hz"], r["beta_hz"])
+        head = f"{r['index']:>3}  {r['f_conservative_hz']:9.2f}  {eig:>32}  {r['damping_factor']:9.3g}"
+        lines.append(f"{head}  {r['characteristic']}")
+    return "\n".join(lines)
+
+
+def render_csv(rows: list[dict]) -> str:
+    """The table as CSV (energy dicts left out)."""
+    keys = [k for k in rows[0] if not isinstance(rows[0][k], dict)] if rows else []
+    out = io.StringIO()
+    writer = csv.DictWriter(out, fieldnames=keys, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return out.getvalue().rstrip("\n")
+
+
+def run(args: argparse.Namespace) -> str:
+    """Run the command and return its output."""
+    if args.modes < 1:
+        raise ModelError("--modes", args.modes, "a number of modes >= 1")
+    model = load(args)
+    drive = drive_system(model, operating_point(args, model))
+    result = modal_analysis(drive)
+    rows = modal_records(result, args.modes)
+    op = operating_point_record(drive.state)
+    if args.format == "json":
+        doc = {"model": model.name, "operating_point": op, "modes": rows}
+        return json.dumps(doc, indent=2)
+    if args.format == "csv":
+        return render_csv(rows)
+    return render_table(model.name, op, rows)

@@ -1,0 +1,150 @@
+"""Helical gear mesh between the pinion (rotor node 16), the gear wheel (phi_19) and the gearbox (q_20).
+
+Derived once, in the rotor frame, from the kinematics of the pitch point (NOTES errata 2-3 replace the
+printed eqs. 10-16, whose signs are inconsistent).  Frame and angles follow the paper's eq. (10)-(11):
+
+- ``x`` is the rotor (pinion) axis, the gear axis is parallel to it;
+- ``eta = (0, -sin g, cos g)`` points from the pinion centre to the gear centre (g = position angle
+  gamma), ``xi = (0, cos g, sin g)`` is the tangential direction at the pitch point;
+- the tooth normal is ``e_n = cos(a) cos(b) xi + s sin(a) eta + cos(a) sin(b) x`` with a the normal
+  pressure angle, b the helix angle (its sign gives the hand) and s = +1/-1 the loaded flank (eq. 11).
+
+The pitch point C lies at ``r_P eta`` from the pinion centre and ``-r_G eta`` from the gear centre.  The
+pinion's material point at C moves by ``u_16 + theta_16 x r_P eta``; the gear's by the gearbox's rigid
+motion at C plus ``phi_19 (a_G x (-r_G eta))``, where ``a_G`` is the axis about which phi_19 is
+positive.  The mesh deformation is
+
+    d_n = e_n . (pinion point - gear point) = delta^T q                                 (eq. 12, 15)
+
+and the energy ``k_G d_n^2 / 2`` gives ``K_P,G = k_G delta delta^T`` (eq. 16).  With ``a_G = -x`` (the
+paper's stator axes, ``T_S,RM = diag(-1, 1, -1)``) the pinion part of delta is exactly eq. (13)'s
+``delta_16`` and the phi_19 coefficient is ``r_G cos(a) cos(b)`` (erratum 3).  The rotation of the
+drive with the gear ratio ``phi_19 = (r_P / r_G) phi_16`` deforms nothing, nor does any rigid motion of
+rotor, gear and gearbox together.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..component import Array, Component, coupling
+from ..errors import ModelError
+from .kinematics import Motion, ground, node_point, torsion_point
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GearGeometry:
+    """Geometry and stiffness of a helical gear pair.
+
+    Attributes
+    ----------
+    pinion_radius, gear_radius : float
+        Rolling (pitch) radii r_P, r_G [m].
+    normal_pressure_angle : float
+        alpha_n [rad].
+    helix_angle : float
+        beta [rad]; the sign gives the hand of the helix, 0 for a spur pair.
+    position_angle : float
+        gamma [rad], position of the gear centre around the pinion (eq. 10).
+    stiffness : float
+        Mesh stiffness k_G along the tooth normal [N/m].
+    loaded_flank : int
+        +1 or -1: which flank carries the load (sign of the radial part of the normal).
+    damping : float
+        Mesh damping along the tooth normal [N s/m] (0 in the paper's model).
+    """
+
+    pinion_radius: float
+    gear_radius: float
+    normal_pressure_angle: float
+    helix_angle: float
+    position_angle: float
+    stiffness: float
+    loaded_flank: int = 1
+    damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        for field in ("pinion_radius", "gear_radius", "stiffness"):
+            if not (getattr(self, field) > 0.0):
+                raise ModelError(field, getattr(self, field), "a value > 0")
+        if not (0.0 <= self.normal_pressure_angle < np.pi / 2):
+            raise ModelError("normal_pressure_angle", self.normal_pressure_angle, "0 <= alpha < 90 deg")
+        if not (abs(self.helix_angle) < np.pi / 2):
+            raise ModelError("helix_angle", self.helix_angle, "|beta| < 90 deg")
+        if self.loaded_flank not in (1, -1):
+            raise ModelError("loaded_flank", self.loaded_flank, "+1 or -1")
+        if not (self.damping >= 0.0):
+            raise ModelError("damping", self.damping, "a mesh damping >= 0 N s/m")
+
+    @property
+    def ratio(self) -> float:
+        """Gear ratio i = r_G / r_P [-]."""
+        return self.gear_radius / self.pinion_radius
+
+    @property
+    def centre_line(self) -> Array:
+        """Unit vector eta from pinion centre to gear centre in the rotor frame."""
+        g = self.position_angle
+        return np.array([0.0, -np.sin(g), np.cos(g)])
+
+    @property
+    def tangent(self) -> Array:
+        """Unit vector xi, tangential at the pitch point, in the rotor frame."""
+        g = self.position_angle
+        return np.array([0.0, np.cos(g), np.sin(g)])
+
+    @property
+    def normal(self) -> Array:
+        """Unit tooth normal e_n in the rotor frame (eq. 11)."""
+        a, b = self.normal_pressure_angle, self.helix_angle
+        axial = np.array([1.0, 0.0, 0.0])
+        return (
+            np.cos(a) * np.cos(b) * self.tangent
+            + self.loaded_flank * np.sin(a) * self.centre_line
+            + np.cos(a) * np.sin(b) * axial
+        )
+
+
+def gear_mesh(
+    name: str,
+    geometry: GearGeometry,
+    pinion_dofs: tuple[int, ...],
+    gear_dof: int,
+    gear_axis: Array = (-1.0, 0.0, 0.0),
+    gear_carrier: Motion | None = None,
+) -> Component:
+    """The mesh coupling ``K_P,G = k_G delta delta^T`` with its deformation vector delta.
+
+    Parameters
+    ----------
+    name : str
+        Name of the coupling.
+    geometry : GearGeometry
+        Radii, angles and stiffness.
+    pinion_dofs : tuple of 6 int
+        Pinion node ``(u, v, w, phi, theta, psi)`` in the rotor frame.
+    gear_dof : int
+        The gear's torsion angle phi_19.
+    gear_axis : array (3,)
+        Axis in the rotor frame about which phi_19 is positive; ``(-1, 0, 0)`` for the paper's stator
+        axes (``T_S,RM = diag(-1, 1, -1)``).
+    gear_carrier : Motion, optional
+        Displacement, in the rotor frame, of the gearbox point at the pitch point C; ``None`` for a gear
+        on a fixed axis.
+
+    Returns
+    -------
+    Component
+        ``deformation`` is the row ``delta^T`` over ``dofs``; ``spring`` is ``[[k_G]]``.
+    """
+    eta = geometry.centre_line
+    pinion = node_point(pinion_dofs, geometry.pinion_radius * eta)
+    gear = torsion_point(gear_dof, gear_axis, -geometry.gear_radius * eta)
+    gear = gear + (ground() if gear_carrier is None else gear_carrier)
+    delta = (pinion - gear).projected(geometry.normal.reshape(1, 3))
+    damping = np.array([geometry.damping]) if geometry.damping > 0 else None
+    return coupling(
+        name, "gear mesh", delta.dofs, delta.matrix, np.array([geometry.stiffness]), damping, ("normal",)
+    )

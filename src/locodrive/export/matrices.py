@@ -1,0 +1,64 @@
+"""The assembled matrices of a drive at an operating point, as ``.npz`` or MATLAB ``.mat``.
+
+Arrays (contract of ``locodrive export``): ``M``, ``K`` (all stiffness: K + K_RM,S + K_P,G + K_DC),
+``G`` (per unit spin speed), ``B`` (damping at the operating point), ``omega0`` [rad/s], ``dofs``
+(readable names in Tab. 1 order), ``gear_delta`` (mesh deformation vector, d_n = gear_delta @ q) and
+``k_G`` [N/m].  Also ``dof_symbols`` (the paper's symbols), ``creepage``, ``speed_m_s``, ``wheel_load_n``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import scipy.io
+
+from ..drive.system import DriveSystem
+from ..errors import ModelError
+from .atomic import atomic_write
+
+MATRIX_KEYS = ("M", "K", "G", "B", "omega0", "dofs", "gear_delta", "k_G")
+
+
+def matrix_arrays(drive: DriveSystem) -> dict[str, np.ndarray]:
+    """The export arrays of a drive system."""
+    s, point = drive.system, drive.state.point
+    return {
+        "M": np.array(s.mass),
+        "K": np.array(s.stiffness),
+        "G": np.array(s.gyroscopic),
+        "B": np.array(s.damping),
+        "omega0": np.array(s.spin_speed),
+        "dofs": np.array(s.dofs.names),
+        "dof_symbols": np.array([d.symbol for d in s.dofs]),
+        "gear_delta": np.array(drive.gear_delta),
+        "k_G": np.array(drive.mesh_stiffness),
+        "creepage": np.array(point.creepage),
+        "speed_m_s": np.array(point.speed),
+        "wheel_load_n": np.array(point.wheel_load),
+    }
+
+
+def write_matrices(drive: DriveSystem, path: str | Path) -> Path:
+    """Write the export arrays to ``path`` (``.npz`` or ``.mat``, chosen by the suffix), atomically.
+
+    Raises
+    ------
+    ModelError
+        If the suffix is neither ``.npz`` nor ``.mat`` or the folder does not exist.
+    """
+    path = Path(path)
+    if path.suffix not in (".npz", ".mat"):
+        raise ModelError("--output", str(path), "a file name ending in .npz or .mat")
+    if not path.parent.exists():
+        raise ModelError("--output", str(path), "a file in an existing folder")
+    arrays = matrix_arrays(drive)
+    with atomic_write(path) as handle:
+        if path.suffix == ".npz":
+            np.savez(handle, **arrays)
+        else:
+            mat = dict(arrays)
+            for key in ("dofs", "dof_symbols"):
+                mat[key] = np.array(list(arrays[key]), dtype=object)
+            scipy.io.savemat(handle, mat)
+    return path

@@ -1,0 +1,424 @@
+"""Model files: human-written TOML descriptions of individual wheelset drives.
+
+:func:`load_model` reads a file (or :func:`builtin_model` the shipped Skoda 109E,
+``data/skoda_109e.toml``) into a :class:`~locodrive.drive.model.DriveModel`, converting units and
+validating everything: unknown keys, wrong dimensions, negative masses, couplings to nodes that do not
+exist, and finally a mass matrix that is not positive definite.  Every error names the TOML path, the
+value and what was expected.  :func:`dump_builtin` returns the built-in file's text for users to copy.
+
+The format is documented in ``docs/model-file.md`` and by the built-in file itself, which carries a source
+or the reasoning behind the estimate for every value.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..couplings.gear_mesh import GearGeometry
+from ..creep import ContactPatch, PolachLaw, polach_dry, polach_wet
+from ..drive.model import (
+    Bearing,
+    Clutch,
+    CopperBars,
+    Disc,
+    DriveModel,
+    Excitation,
+    Material,
+    Motor,
+    OperatingPoint,
+    Provenance,
+    Ring,
+    Rotor,
+    ShaftSegment,
+    SilentBlock,
+    Stator,
+    TorsionalChain,
+)
+from ..drive.system import drive_structure
+from ..errors import ModelError
+from .reader import Reader
+
+BUILTIN = "skoda_109e.toml"
+_DIRECTIONS = ("lateral", "longitudinal", "vertical")
+
+
+def builtin_text() -> str:
+    """Text of the built-in Skoda 109E model file."""
+    return resources.files("locodrive.modelfile").joinpath("data", BUILTIN).read_text(encoding="utf-8")
+
+
+def dump_builtin() -> str:
+    """The built-in model file, to copy and edit."""
+    return builtin_text()
+
+
+def text_hash(text: str) -> str:
+    """SHA-256 of a model file's text (reports cite it for reproducibility)."""
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _materials(r: Reader) -> dict[str, Material]:
+    out = {}
+    for name in list(r.table):
+        m = r.sub(name)
+        out[name] = Material(
+            name=name,
+            youngs_modulus=m.quantity("youngs_modulus", "pressure", positive=True),
+            shear_modulus=m.quantity("shear_modulus", "pressure", positive=True),
+            density=m.quantity("density", "density", positive=True),
+        )
+        m.finish()
+    return out
+
+
+def _material(r: Reader, key: str, materials: dict[str, Material]) -> Material:
+    name = r.string(key, choices=sorted(materials))
+    return materials[name]
+
+
+def _node(r: Reader, key: str, count: int, what: str = "rotor shaft node") -> int:
+    node = r.integer(key)
+    if not 1 <= node <= count:
+        raise ModelError(r._at(key), node, f"a {what} from 1 to {count}")
+    return node
+
+
+def _rigid_disc(r: Reader) -> tuple[float, float, float]:
+    return (
+        r.quantity("mass", "mass", minimum=0.0),
+        r.quantity("polar_inertia", "inertia", minimum=0.0),
+        r.quantity("diametral_inertia", "inertia", minimum=0.0),
+    )
+
+
+def _rotor(r: Reader, materials: dict[str, Material]) -> Rotor:
+    node_x = r.vector("node_x", "length")
+    n = len(node_x)
+    if n < 2 or any(b <= a for a, b in itertools.pairwise(node_x)):
+        raise ModelError(r._at("node_x"), list(node_x), "at least 2 strictly increasing positions")
+    material = _material(r, "material", materials)
+    outer = r.vector("outer_diameter", "length", length=n - 1, positive=True)
+    inner = r.vector("inner_diameter", "length", length=n - 1, minimum=0.0)
+    for k, (d_o, d_i) in enumerate(zip(outer, inner, strict=True)):
+        if d_i >= d_o:
+            raise ModelError(f"{r._at('inner_diameter')}[{k}]", d_i, f"less than the outer diameter {d_o} m")
+    segments = tuple(
+        ShaftSegment(outer_diameter=o, inner_diameter=i, material=material)
+        for o, i in zip(outer, inner, strict=True)
+    )
+    discs = []
+    for d in r.items("discs"):
+        mass, polar, diametral = _rigid_disc(d)
+        discs.append(
+            Disc(
+                name=d.string("name"),
+                node=_node(d, "node", n),
+                mass=mass,
+                polar_inertia=polar,
+                diametral_inertia=diametral,
+            )
+        )
+        d.finish()
+    rings, bars = [], None
+    if r.has("rings"):
+        for g in r.items("rings"):
+            mass, polar, diametral = _rigid_disc(g)
+            offset = g.quantity("axial_offset", "length")
+            free = g.quantity("free_length", "length", positive=True)
+            if offset == 0.0 or free > abs(offset):
+                raise ModelError(
+                    g._at("free_length"), free, f"0 < free length <= |axial_offset| = {abs(offset)} m"
+                )
+            rings.append(
+                Ring(
+                    name=g.string("name"),
+                    attached_node=_node(g, "attached_node", n),
+                    axial_offset=offset,
+                    free_length=free,
+                    mass=mass,
+                    polar_inertia=polar,
+                    diametral_inertia=diametral,
+                )
+            )
+            g.finish()
+        b = r.sub("copper_bars")
+        bars = CopperBars(
+            count=b.integer("count", minimum=1),
+            diameter=b.quantity("diameter", "length", positive=True),
+            pitch_radius=b.quantity("pitch_radius", "length", positive=True),
+            material=_material(b, "material", materials),
+        )
+        b.finish()
+    packet = r.integers("packet_nodes")
+    for k, p in enumerate(packet):
+        if not 1 <= p <= n:
+            raise ModelError(f"{r._at('packet_nodes')}[{k}]", p, f"a rotor shaft node from 1 to {n}")
+    rotor = Rotor(
+        node_x=node_x,
+        segments=segments,
+        discs=tuple(discs),
+        rings=tuple(rings),
+        bars=bars,
+        position=r.vector("position", "length", length=3),
+        packet_nodes=packet,
+        pinion_node=_node(r, "pinion_node", n),
+    )
+    r.finish()
+    return rotor
+
+
+def _bearings(items: list[Reader], n_nodes: int) -> tuple[Bearing, ...]:
+    out = []
+    for b in items:
+        out.append(
+            Bearing(
+                name=b.string("name"),
+                node=_node(b, "node", n_nodes),
+                stiffness=b.vector("stiffness", "stiffness", length=3, minimum=0.0),
+                angle=b.quantity("angle", "angle", default=0.0),
+                damping=b.vector("damping", "damping", length=3, minimum=0.0, default=(0.0, 0.0, 0.0)),
+            )
+        )
+        b.finish()
+    return tuple(out)
+
+
+def _mesh(r: Reader) -> GearGeometry:
+    flank = r.integer("loaded_flank", default=1)
+    try:
+        geometry = GearGeometry(
+            pinion_radius=r.quantity("pinion_radius", "length", positive=True),
+            gear_radius=r.quantity("gear_radius", "length", positive=True),
+            normal_pressure_angle=r.quantity("normal_pressure_angle", "angle", minimum=0.0),
+            helix_angle=r.quantity("helix_angle", "angle"),
+            position_angle=r.quantity("position_angle", "angle"),
+            stiffness=r.quantity("stiffness", "stiffness", positive=True),
+            loaded_flank=flank,
+            damping=r.quantity("damping", "damping", default=0.0, minimum=0.0),
+        )
+    except ModelError as exc:
+        raise ModelError(r._at(exc.field), exc.value, exc.expected) from None
+    r.finish()
+    return geometry
+
+
+def _stator(r: Reader) -> Stator:
+    blocks = []
+    for b in r.items("silent_blocks"):
+        blocks.append(
+            SilentBlock(
+                name=b.string("name"),
+                position=b.vector("position", "length", length=3),
+                stiffness=b.vector("stiffness", "stiffness", length=3, minimum=0.0),
+                damping=b.vector("damping", "damping", length=3, minimum=0.0, default=(0.0, 0.0, 0.0)),
+            )
+        )
+        b.finish()
+    stator = Stator(
+        mass=r.quantity("mass", "mass", positive=True),
+        inertia=r.matrix("inertia", "inertia", (3, 3)),
+        silent_blocks=tuple(blocks),
+    )
+    r.finish()
+    return stator
+
+
+def _chain(r: Reader) -> TorsionalChain:
+    inertias = r.vector("inertias", "inertia", minimum=0.0)
+    springs = len(inertias) - 1
+    chain = TorsionalChain(
+        inertias=inertias,
+        stiffnesses=r.vector("stiffnesses", "torsional_stiffness", length=springs, minimum=0.0),
+        dampings=r.vector(
+            "dampings", "torsional_damping", length=springs, minimum=0.0, default=(0.0,) * springs
+        ),
+    )
+    return chain
+
+
+def _clutch(r: Reader) -> Clutch:
+    clutch = Clutch(
+        stiffness=r.quantity("stiffness", "torsional_stiffness", minimum=0.0),
+        damping=r.quantity("damping", "torsional_damping", default=0.0, minimum=0.0),
+    )
+    r.finish()
+    return clutch
+
+
+def _creep_law(r: Reader) -> PolachLaw:
+    r.string("law", choices=("polach",))
+    c = r.sub("contact")
+    contact = ContactPatch(
+        semi_axis_longitudinal=c.quantity("semi_axis_longitudinal", "length", positive=True),
+        semi_axis_lateral=c.quantity("semi_axis_lateral", "length", positive=True),
+        reference_load=c.quantity("reference_load", "force", positive=True),
+        shear_modulus=c.quantity("shear_modulus", "pressure", positive=True),
+        kalker_c11=c.quantity("kalker_c11", "dimensionless", positive=True),
+    )
+    c.finish()
+    condition = r.string("condition", choices=("dry", "wet", "custom"))
+    if condition == "custom":
+        p = r.sub("parameters")
+        try:
+            law = PolachLaw(
+                static_friction=p.quantity("static_friction", "dimensionless"),
+                ratio_limit_friction=p.quantity("ratio_limit_friction", "dimensionless"),
+                friction_decay=p.quantity("friction_decay", "dimensionless"),
+                k_adhesion=p.quantity("k_adhesion", "dimensionless"),
+                k_slip=p.quantity("k_slip", "dimensionless"),
+                contact=contact,
+                name="Polach (custom)",
+            )
+        except ModelError as exc:
+            raise ModelError(p._at(exc.field), exc.value, exc.expected) from None
+        p.finish()
+    else:
+        law = polach_dry(contact) if condition == "dry" else polach_wet(contact)
+    r.finish()
+    return law
+
+
+def _excitation(r: Reader) -> Excitation:
+    freqs = r.vector("frequencies", "frequency", positive=True)
+    amps = r.vector("relative_amplitudes", "dimensionless", length=len(freqs), minimum=0.0)
+    nominal, unit = r.raw("nominal_torque", "motor")
+    if isinstance(nominal, str) and nominal in ("motor", "paper"):
+        value: str | float = nominal
+    else:
+        value = r.quantity("nominal_torque", "torque", positive=True)
+    del unit
+    r.finish()
+    return Excitation(frequencies_hz=freqs, relative_amplitudes=amps, nominal_torque=value)
+
+
+def _operating_point(r: Reader) -> OperatingPoint:
+    point = OperatingPoint(
+        creepage=r.quantity("creepage", "dimensionless", minimum=-0.999, maximum=0.999),
+        speed=r.quantity("speed", "speed", positive=True),
+        wheel_load=r.quantity("wheel_load", "force", positive=True),
+    )
+    r.finish()
+    return point
+
+
+def model_from_toml(text: str, origin: str = "model file") -> DriveModel:
+    """Parse and validate a model file's text.
+
+    Parameters
+    ----------
+    text : str
+        TOML text.
+    origin : str
+        Name of the file for messages.
+
+    Returns
+    -------
+    DriveModel
+        Validated, with provenance of every annotated value and the file's text.
+
+    Raises
+    ------
+    ModelError
+        For any invalid content: the message names the TOML path, the value and what was expected.
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(origin, "TOML syntax", f"valid TOML ({exc})") from None
+    provenance: dict[str, Provenance] = {}
+    root = Reader(data, "", provenance)
+    head = root.sub("model")
+    name = head.string("name")
+    description = head.string("description", default="")
+    head.integer("format", default=1, minimum=1)
+    head.finish()
+    frames = root.sub("frames")
+    to_rotor = frames.matrix("stator_to_rotor", "dimensionless", (3, 3))
+    _check_rotation(frames._at("stator_to_rotor"), to_rotor)
+    rotor_axes = frames.strings("rotor_axes", length=3, choices=_DIRECTIONS)
+    stator_axes = frames.strings("stator_axes", length=3, choices=_DIRECTIONS)
+    frames.finish()
+    materials = _materials(root.sub("materials"))
+    rotor = _rotor(root.sub("rotor"), materials)
+    bearings = _bearings(root.items("bearings"), rotor.shaft_nodes)
+    gear = root.sub("gear")
+    gear_inertia = gear.quantity("polar_inertia", "inertia", positive=True)
+    gear.finish()
+    mesh = _mesh(root.sub("gear_mesh"))
+    stator = _stator(root.sub("stator"))
+    hollow_r, wheelset_r = root.sub("hollow_shaft"), root.sub("wheelset")
+    hollow = hollow_r.read(_chain)
+    wheelset = _chain(wheelset_r)
+    n_w = len(wheelset.inertias)
+    wheels = wheelset_r.integers("wheel_positions")
+    for k, p in enumerate(wheels):
+        if not 1 <= p <= n_w:
+            raise ModelError(f"wheelset.wheel_positions[{k}]", p, f"a wheelset coordinate from 1 to {n_w}")
+    wheel_radius = wheelset_r.quantity("wheel_radius", "length", positive=True)
+    wheelset_r.finish()
+    model = DriveModel(
+        name=name,
+        description=description,
+        stator_to_rotor=to_rotor,
+        rotor_axes=rotor_axes,
+        stator_axes=stator_axes,
+        rotor=rotor,
+        bearings=bearings,
+        gear_inertia=gear_inertia,
+        mesh=mesh,
+        stator=stator,
+        disc_clutch=_clutch(root.sub("disc_clutch")),
+        hollow_shaft=hollow,
+        gear_clutch=_clutch(root.sub("gear_clutch")),
+        wheelset=wheelset,
+        wheel_positions=wheels,
+        wheel_radius=wheel_radius,
+        motor=root.sub("motor").read(
+            lambda m: Motor(
+                characteristic_slope=m.quantity("characteristic_slope", "torsional_damping"),
+                form=m.string("form", choices=("relative", "paper"), default="relative"),
+            )
+        ),
+        excitation=_excitation(root.sub("excitation")),
+        creep_law=_creep_law(root.sub("adhesion")),
+        operating_point=_operating_point(root.sub("operating_point")),
+        provenance=provenance,
+        source_text=text,
+    )
+    root.finish()
+    drive_structure(model)  # checks that the mass matrix is positive definite
+    return model
+
+
+def _check_rotation(path: str, matrix: np.ndarray) -> None:
+    if not np.allclose(matrix @ matrix.T, np.eye(3), atol=1e-9) or not np.isclose(np.linalg.det(matrix), 1.0):
+        raise ModelError(path, matrix.tolist(), "a proper rotation matrix (orthonormal, determinant +1)")
+
+
+def load_model(path: str | Path | None = None) -> DriveModel:
+    """Load a model file, or the built-in Skoda 109E model when ``path`` is None.
+
+    Raises
+    ------
+    ModelError
+        If the file cannot be read or is invalid.
+    """
+    if path is None:
+        return builtin_model()
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ModelError("--model", str(path), f"a readable model file ({exc.strerror})") from None
+    return model_from_toml(text, str(path))
+
+
+def builtin_model() -> DriveModel:
+    """The built-in Skoda 109E model."""
+    return model_from_toml(builtin_text(), BUILTIN)
