@@ -225,15 +225,33 @@ def gearing_components(model: DriveModel, layout: DriveLayout) -> list[Component
     return [
         Component("gear wheel", "gear", (layout.gear,), mass=np.array([[model.gear_inertia]])),
         gear_mesh(MESH, geometry, layout.node(pinion), layout.gear, gear_axis, carrier),
-        torsion_spring(
-            "disc clutch",
-            "disc clutch",
-            layout.gear,
-            layout.hollow_shaft[0],
-            model.disc_clutch.stiffness,
-            model.disc_clutch.damping,
-        ),
+        disc_clutch(model, layout),
     ]
+
+
+def disc_clutch(model: DriveModel, layout: DriveLayout) -> Component:
+    """Disc clutch ``K_DC`` between the gear and the first hollow-shaft coordinate.
+
+    phi_19 is the gear's rotation *relative to the gearbox* (eq. 14), so the gear's absolute angle about
+    its axis is ``phi_19 + e_x . phi_20`` (stator axes).  The clutch twist is that angle minus phi_21
+    (``gear_angle = "absolute"``, default); the paper's ``phi_19 - phi_21`` is available as
+    ``gear_angle = "paper"``.  Only the absolute form lets a rigid rotation of the suspended block about
+    the axle, with the drive train following, go without deforming the clutch.
+    """
+    clutch = model.disc_clutch
+    gear = Motion((layout.gear,), np.ones((1, 1)))
+    if clutch.gear_angle == "absolute":
+        gear = gear + rigid_body_rotation(layout.stator).projected(_AXIAL)
+    twist = gear - Motion((layout.hollow_shaft[0],), np.ones((1, 1)))
+    return point_spring(
+        "disc clutch",
+        "disc clutch",
+        twist,
+        np.eye(1),
+        [clutch.stiffness],
+        [clutch.damping] if clutch.damping > 0 else None,
+        ("twist",),
+    )
 
 
 def torsional_components(model: DriveModel, layout: DriveLayout) -> list[Component]:

@@ -188,10 +188,15 @@ class TorsionalChain:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Clutch:
-    """A torsional coupling: stiffness [N m/rad] and damping [N m s/rad]."""
+    """A torsional coupling: stiffness [N m/rad] and damping [N m s/rad].
+
+    ``gear_angle`` (disc clutch only): ``"absolute"`` twists the gear's absolute angle (its rotation
+    relative to the gearbox plus the gearbox's) against the hollow shaft; ``"paper"`` uses phi_19 alone.
+    """
 
     stiffness: float
     damping: float = 0.0
+    gear_angle: str = "absolute"
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

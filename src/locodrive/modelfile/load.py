@@ -242,10 +242,13 @@ def _chain(r: Reader) -> TorsionalChain:
     return chain
 
 
-def _clutch(r: Reader) -> Clutch:
+def _clutch(r: Reader, gear_side: bool = False) -> Clutch:
     clutch = Clutch(
         stiffness=r.quantity("stiffness", "torsional_stiffness", minimum=0.0),
         damping=r.quantity("damping", "torsional_damping", default=0.0, minimum=0.0),
+        gear_angle=r.string("gear_angle", choices=("absolute", "paper"), default="absolute")
+        if gear_side
+        else "absolute",
     )
     r.finish()
     return clutch
@@ -373,7 +376,7 @@ def model_from_toml(text: str, origin: str = "model file") -> DriveModel:
         gear_inertia=gear_inertia,
         mesh=mesh,
         stator=stator,
-        disc_clutch=_clutch(root.sub("disc_clutch")),
+        disc_clutch=_clutch(root.sub("disc_clutch"), gear_side=True),
         hollow_shaft=hollow,
         gear_clutch=_clutch(root.sub("gear_clutch")),
         wheelset=wheelset,
