@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sl
 
-from locodrive.errors import ModelError
 from locodrive.elements import beam_matrices, circular_section, cowper_shear_coefficient
+from locodrive.errors import ModelError
 
 E, G, RHO = 211e9, 81.2e9, 7810.0
 PLANE_V = [1, 5, 7, 11]  # (v, psi) of nodes a, b
@@ -67,7 +67,9 @@ def rigid_modes(length: float) -> dict[str, np.ndarray]:
     return out
 
 
-@pytest.fixture(params=[(0.05, 0.0, 0.25), (0.08, 0.03, 0.2), (0.1, 0.0, 0.05)], ids=["solid", "hollow", "stubby"])
+@pytest.fixture(
+    params=[(0.05, 0.0, 0.25), (0.08, 0.03, 0.2), (0.1, 0.0, 0.05)], ids=["solid", "hollow", "stubby"]
+)
 def element(request):
     outer, inner, length = request.param
     s = section(outer, inner)
@@ -108,7 +110,9 @@ def test_gyroscopic_of_rigid_tilt_equals_disc_coupling(element):
     """A rigid element is a disc with Ip = rho Ip L: tilt_y^T G tilt_z = +rho Ip L, as disc G[theta, psi]."""
     s, length, _, _, g = element
     modes = rigid_modes(length)
-    assert modes["tilt_y"] @ g @ modes["tilt_z"] == pytest.approx(s.polar_inertia_per_length * length, rel=1e-12)
+    assert modes["tilt_y"] @ g @ modes["tilt_z"] == pytest.approx(
+        s.polar_inertia_per_length * length, rel=1e-12
+    )
     # G couples only the bending DOFs.
     bending = PLANE_V + PLANE_W
     other = [i for i in range(12) if i not in bending]
@@ -123,7 +127,9 @@ def test_total_mass_of_solid_shaft_element():
     assert q @ m @ q == pytest.approx(RHO * math.pi * 0.05**2 / 4 * 0.25, rel=1e-13)
 
 
-@pytest.mark.parametrize(("outer", "inner", "length"), [(0.05, 0.0, 0.25), (0.08, 0.03, 0.2), (0.1, 0.0, 0.05)])
+@pytest.mark.parametrize(
+    ("outer", "inner", "length"), [(0.05, 0.0, 0.25), (0.08, 0.03, 0.2), (0.1, 0.0, 0.05)]
+)
 def test_stiffness_equals_closed_form_timoshenko(outer, inner, length):
     s = section(outer, inner)
     _, k, _ = beam_matrices(length, s)
@@ -134,7 +140,9 @@ def test_stiffness_equals_closed_form_timoshenko(outer, inner, length):
     k_plane = timoshenko_stiffness(E * inertia, length, phi)
     scale = np.abs(k_plane).max()
     np.testing.assert_allclose(k[np.ix_(PLANE_V, PLANE_V)], k_plane, rtol=0, atol=1e-12 * scale)
-    np.testing.assert_allclose(k[np.ix_(PLANE_W, PLANE_W)], SIGN_W @ k_plane @ SIGN_W, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(
+        k[np.ix_(PLANE_W, PLANE_W)], SIGN_W @ k_plane @ SIGN_W, rtol=0, atol=1e-12 * scale
+    )
     bar = np.array([[1.0, -1.0], [-1.0, 1.0]]) / length
     np.testing.assert_allclose(k[np.ix_([0, 6], [0, 6])], E * area * bar, rtol=1e-14)
     np.testing.assert_allclose(k[np.ix_([3, 9], [3, 9])], G * 2 * inertia * bar, rtol=1e-14)

@@ -13,7 +13,6 @@ import math
 import numpy as np
 import pytest
 
-from locodrive.errors import ModelError
 from locodrive.elements import (
     beam_matrices,
     circular_section,
@@ -22,6 +21,7 @@ from locodrive.elements import (
     torsional_shaft_matrices,
     torsional_spring_stiffness,
 )
+from locodrive.errors import ModelError
 
 
 def test_disc_matrices():
@@ -126,15 +126,13 @@ def test_torsional_shaft_bad_length(length):
     assert info.value.field == "length"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="src bug: torsional_shaft_matrices does not validate polar_inertia_per_length (negative or NaN "
-    "gives a negative/NaN mass matrix) and reports a bad torsional_rigidity as field 'stiffness'",
-)
 @pytest.mark.parametrize(
     ("args", "field"),
-    [((1.0, 5.0, -1.0), "polar_inertia_per_length"), ((1.0, 5.0, math.nan), "polar_inertia_per_length"),
-     ((1.0, -5.0, 1.0), "torsional_rigidity")],
+    [
+        ((1.0, 5.0, -1.0), "polar_inertia_per_length"),
+        ((1.0, 5.0, math.nan), "polar_inertia_per_length"),
+        ((1.0, -5.0, 1.0), "torsional_rigidity"),
+    ],
 )
 def test_torsional_shaft_bad_section_names_the_field(args, field):
     with pytest.raises(ModelError) as info:

@@ -176,3 +176,26 @@ def whirl_sense(shape: np.ndarray, node: int) -> int:
     v, w = shape[6 * node + 1], shape[6 * node + 2]
     cross = float(np.imag(v * np.conj(w)))
     return 1 if cross > 0 else -1
+
+
+def lateral_frequencies(mats: Matrices, speed: float = 0.0, classes: np.ndarray | None = None) -> np.ndarray:
+    """Lateral natural frequencies [rad/s] from the lateral coordinates alone (fast path for big meshes).
+
+    Valid because the lateral coordinates are uncoupled from the others in every matrix, which is
+    checked here.  Undamped at zero speed: ``eigh(K, M)``; otherwise the first-order form, eigenvalues
+    only, ``Im lambda > 0``.
+    """
+    classes = dof_classes(mats.size) if classes is None else classes
+    lat = np.flatnonzero(classes == "lateral")
+    other = np.flatnonzero(classes != "lateral")
+    blocks = (mats.mass, mats.stiffness, mats.damping, mats.gyroscopic)
+    for x in blocks:
+        assert not np.any(x[np.ix_(lat, other)]), "lateral coordinates are coupled to others"
+    m, k, c, g = (x[np.ix_(lat, lat)] for x in blocks)
+    if speed == 0.0 and not np.any(c):
+        return np.sqrt(np.abs(sl.eigh(k, m, eigvals_only=True)))
+    n = lat.size
+    eye, zero = np.eye(n), np.zeros((n, n))
+    lam = sl.eigvals(np.block([[zero, eye], [-k, -(speed * g + c)]]), np.block([[eye, zero], [zero, m]]))
+    lam = lam[np.isfinite(lam)]
+    return np.sort(lam.imag[lam.imag > 1e-7 * np.abs(lam).max()])

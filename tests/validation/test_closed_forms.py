@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -58,15 +59,21 @@ def jeffcott_components(density: float, damping: float = 0.0) -> list[Component]
     comps.append(rc.disc(1, J_MASS, J_IP, J_ID))
     if damping:
         comps.append(
-            point_spring("disc damper", "damper", node_point(rc.node_dofs(1)), np.eye(3)[1:], [0.0, 0.0],
-                         [damping, damping])
+            point_spring(
+                "disc damper",
+                "damper",
+                node_point(rc.node_dofs(1)),
+                np.eye(3)[1:],
+                [0.0, 0.0],
+                [damping, damping],
+            )
         )
     return comps
 
 
 def test_jeffcott_inputs_match_worked_case():
     """[C] sec. 4.1: Ip = 0.05, Id = 0.0253333 kg m^2, kt = 231 910 N/m, kr = 28 409 N m/rad."""
-    assert J_ID == pytest.approx(0.0253333, rel=2e-6)
+    assert pytest.approx(0.0253333, rel=2e-6) == J_ID
     assert pytest.approx(231_910, rel=1e-5) == KT
     assert pytest.approx(28_409, rel=2e-5) == KR
 
@@ -209,6 +216,7 @@ def test_free_free_euler_bernoulli_bending():
 F_E, F_NU, F_RHO = 200e9, 0.27, 7800.0
 
 
+@functools.cache
 def example_581(n_elements: int, speed: float = 0.0, rotary: bool = False) -> np.ndarray:
     """Hollow shaft 1.2 m, 80/30 mm, EB elements; central disc; short rigid bearings (v = w = 0)."""
     comps = rc.shaft(
@@ -225,7 +233,7 @@ def example_581(n_elements: int, speed: float = 0.0, rotary: bool = False) -> np
     comps.append(rc.disc(n_elements // 2, 75.278, 1.56577, 0.82303))  # [C] disc sec. 5
     size = rc.size_of(comps)
     mats, keep = reduced(assemble(comps, size), (1, 2, size - 5, size - 4))
-    return rc.damped_modes(mats, speed, rc.dof_classes(size)[keep]).select("lateral").frequencies / HZ
+    return rc.lateral_frequencies(mats, speed, rc.dof_classes(size)[keep]) / HZ
 
 
 # [C] values are printed to 3 decimals; the model reproduces them to <= 1.2e-5 (input data rounded to

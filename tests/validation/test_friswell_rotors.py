@@ -50,11 +50,8 @@ def cross_coupled():
 
 def overhung():
     """Example 5.9.9: bearings 10 MN/m at nodes 0 and 4 (z = 0, 1.0 m), disc 0.35 x 0.07 m at node 6."""
-    return (
-        rc.shaft(6, 1.5, 0.05)
-        + [rc.disc(6, *rc.bored_disc(0.35, 0.07))]
-        + [rc.bearing(0, 1e7, 1e7), rc.bearing(4, 1e7, 1e7)]
-    )
+    disc = rc.disc(6, *rc.bored_disc(0.35, 0.07))
+    return [*rc.shaft(6, 1.5, 0.05), disc, rc.bearing(0, 1e7, 1e7), rc.bearing(4, 1e7, 1e7)]
 
 
 HZ = rc.HZ
@@ -62,7 +59,11 @@ HZ = rc.HZ
 CASES = {
     # 5.9.1 isotropic [C] = ROSS lateral [T]
     "5.9.1-0rpm": (lambda: two_disc_rotor(isotropic()), 0.0, [86.66, 86.66, 274.31, 274.31, 716.79, 716.79]),
-    "5.9.1-4000rpm": (lambda: two_disc_rotor(isotropic()), SPEED, [85.39, 87.80, 251.78, 294.71, 600.18, 827.08]),
+    "5.9.1-4000rpm": (
+        lambda: two_disc_rotor(isotropic()),
+        SPEED,
+        [85.39, 87.80, 251.78, 294.71, 600.18, 827.08],
+    ),
     # 5.9.2 anisotropic kxx = 1, kyy = 0.8 MN/m [C] = [T]
     "5.9.2-0rpm": (
         lambda: two_disc_rotor(anisotropic(1e6, 0.8e6)),
@@ -109,23 +110,26 @@ def test_lateral_frequencies(case):
     assert modes.frequencies[:6] == pytest.approx(reference, rel=REL)
 
 
-@pytest.mark.parametrize(
-    ("speed", "reference"),
-    [
-        (0.0, [11.66, 14.80, 33.97, 49.19, 97.97, 126.61]),  # 5.9.4 [P-likely], 0 rev/min (sec. 1.4)
-        (SPEED, [8.545, 13.77, 22.35, 44.06, 78.76, 120.4]),  # 5.9.3 [P-likely], 4000 rev/min
-    ],
-    ids=["5.9.4-0rpm", "5.9.3-4000rpm"],
-)
-def test_published_likely_values(speed, reference):
-    bearings = cross_coupled() if speed == 0.0 else anisotropic(1e6, 0.2e6)
-    modes = rc.lateral_modes(two_disc_rotor(bearings), speed)
+PUBLISHED_LIKELY = {
+    # 5.9.4 [P-likely] (sec. 1.4): ROSS's Hz array, reproduced only at 0 rev/min with kxy = kyx.
+    "5.9.4-0rpm": (cross_coupled, 0.0, [11.66, 14.80, 33.97, 49.19, 97.97, 126.61]),
+    # 5.9.3 [P-likely]: ROSS's Hz array for 4000 rev/min.
+    "5.9.3-4000rpm": (lambda: anisotropic(1e6, 0.2e6), SPEED, [8.545, 13.77, 22.35, 44.06, 78.76, 120.4]),
+}
+
+
+@pytest.mark.parametrize("case", list(PUBLISHED_LIKELY))
+def test_published_likely_values(case):
+    bearings, speed, reference = PUBLISHED_LIKELY[case]
+    modes = rc.lateral_modes(two_disc_rotor(bearings()), speed)
     assert modes.frequencies[:6] / HZ == pytest.approx(reference, rel=REL)
 
 
 def test_cross_coupled_bearing_equals_rotated_principal_bearing():
     """[[1, .5], [.5, 1]] MN/m has principal rates 1.5 and 0.5 MN/m at 45 degrees to y, z."""
-    principal = [rotor_bearing(f"b{n}", rc.node_dofs(n), (0.0, 1.5e6, 0.5e6), angle=np.pi / 4) for n in (0, 6)]
+    principal = [
+        rotor_bearing(f"b{n}", rc.node_dofs(n), (0.0, 1.5e6, 0.5e6), angle=np.pi / 4) for n in (0, 6)
+    ]
     a = assemble(two_disc_rotor(cross_coupled()), 42).stiffness
     b = assemble(two_disc_rotor(principal), 42).stiffness
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-9 * np.abs(a).max())
@@ -136,7 +140,10 @@ def test_damped_example_595(speed):
     """5.9.5: bearings 1 MN/m and 3 kN s/m.  Im(lambda) [C] and |lambda| (= ROSS wn [T]), in Hz."""
     reference_im, reference_abs = {
         0.0: ([13.888] * 2 + [46.541] * 2 + [103.225] * 2, [13.91] * 2 + [48.18] * 2 + [137.06] * 2),
-        SPEED: ([13.682, 14.072, 41.983, 50.649, 104.248, 105.663], [13.70, 14.09, 43.61, 52.18, 122.37, 149.81]),
+        SPEED: (
+            [13.682, 14.072, 41.983, 50.649, 104.248, 105.663],
+            [13.70, 14.09, 43.61, 52.18, 122.37, 149.81],
+        ),
     }[speed]
     modes = rc.lateral_modes(two_disc_rotor(isotropic(1e6, 3e3)), speed)
     assert modes.frequencies[:6] / HZ == pytest.approx(reference_im, rel=REL)

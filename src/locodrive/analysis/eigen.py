@@ -85,17 +85,11 @@ def damped_modes(system: LinearSystem, basis: ConservativeModes | None = None) -
         The conservative modes of the same M and K (computed when not given).
     """
     basis = conservative_modes(system) if basis is None else basis
-    phi, w2 = basis.shapes, np.maximum(basis.eigenvalues, 0.0)
-    scale = np.maximum(np.sqrt(w2), 1.0)
+    a, scale = balanced_first_order(system, basis)
     n = system.size
-    a = np.zeros((2 * n, 2 * n))
-    a[:n, n:] = np.diag(scale)
-    a[n:, :n] = -np.diag(w2 / scale)
-    a[n:, n:] = -(phi.T @ system.velocity_matrix @ phi)
     lam, z = sla.eig(a)
-    shapes_all = phi @ (z[:n] / scale[:, None])
-    magnitude = np.abs(lam)
-    lam = np.where(magnitude <= ZERO_ROOT_TOLERANCE * magnitude.max(initial=1.0), 0.0, lam)
+    shapes_all = basis.shapes @ (z[:n] / scale[:, None])
+    lam = snap_zero_roots(lam)
     tol = REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
     real = np.abs(lam.imag) <= tol
     keep = real | (lam.imag > 0)
@@ -103,6 +97,33 @@ def damped_modes(system: LinearSystem, basis: ConservativeModes | None = None) -
     shapes = shapes_all[:, keep]
     order = np.argsort(np.abs(lam))
     return DampedModes(eigenvalues=lam[order], shapes=shapes[:, order])
+
+
+def balanced_first_order(system: LinearSystem, basis: ConservativeModes) -> tuple[Array, Array]:
+    """The balanced first-order matrix over the conservative modal basis and its scaling S.
+
+    State ``x = (S eta, eta')`` with ``q = Phi eta``; ``x' = A x + (0, Phi^T f)``.
+
+    Returns
+    -------
+    a : ndarray (2n, 2n)
+    scale : ndarray (n,)
+        ``diag(S) = max(omega_i, 1 rad/s)``.
+    """
+    phi, w2 = basis.shapes, np.maximum(basis.eigenvalues, 0.0)
+    scale = np.maximum(np.sqrt(w2), 1.0)
+    n = system.size
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.diag(scale)
+    a[n:, :n] = -np.diag(w2 / scale)
+    a[n:, n:] = -(phi.T @ system.velocity_matrix @ phi)
+    return a, scale
+
+
+def snap_zero_roots(lam: NDArray[np.complex128]) -> NDArray[np.complex128]:
+    """Set roots below ``ZERO_ROOT_TOLERANCE * max|lambda|`` to exactly 0 (rigid-body roots)."""
+    magnitude = np.abs(lam)
+    return np.where(magnitude <= ZERO_ROOT_TOLERANCE * magnitude.max(initial=1.0), 0.0, lam)
 
 
 def mass_mac(phi: Array, psi: NDArray[np.complex128], mass: Array) -> Array:

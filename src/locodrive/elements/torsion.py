@@ -36,7 +36,11 @@ def torsional_shaft_matrices(
     polar_inertia_per_length : float
         rho J [kg m].
     """
-    if not (length > 0.0):
-        raise ModelError("length", length, "a length > 0 m")
+    if not (0.0 < length < np.inf):
+        raise ModelError("length", length, "a finite length > 0 m")
+    if not (0.0 <= torsional_rigidity < np.inf):
+        raise ModelError("torsional_rigidity", torsional_rigidity, "a finite G J >= 0 N m^2")
+    if not (0.0 <= polar_inertia_per_length < np.inf):
+        raise ModelError("polar_inertia_per_length", polar_inertia_per_length, "a finite rho J >= 0 kg m")
     m = polar_inertia_per_length * length / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]])
     return m, torsional_spring_stiffness(torsional_rigidity / length)

@@ -63,6 +63,13 @@ def text_hash(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
+def _located(r: Reader, exc: ModelError) -> ModelError:
+    """An error of a dataclass check (bare field name) placed at the table's TOML path."""
+    if exc.field.startswith(r.path):
+        return exc
+    return ModelError(r._at(exc.field), exc.value, exc.expected)
+
+
 def _materials(r: Reader) -> dict[str, Material]:
     out = {}
     for name in list(r.table):
@@ -195,15 +202,15 @@ def _mesh(r: Reader) -> GearGeometry:
         geometry = GearGeometry(
             pinion_radius=r.quantity("pinion_radius", "length", positive=True),
             gear_radius=r.quantity("gear_radius", "length", positive=True),
-            normal_pressure_angle=r.quantity("normal_pressure_angle", "angle", minimum=0.0),
-            helix_angle=r.quantity("helix_angle", "angle"),
+            normal_pressure_angle=r.quantity("normal_pressure_angle", "angle", minimum=0.0, maximum=1.5707),
+            helix_angle=r.quantity("helix_angle", "angle", minimum=-1.5707, maximum=1.5707),
             position_angle=r.quantity("position_angle", "angle"),
             stiffness=r.quantity("stiffness", "stiffness", positive=True),
             loaded_flank=flank,
             damping=r.quantity("damping", "damping", default=0.0, minimum=0.0),
         )
     except ModelError as exc:
-        raise ModelError(r._at(exc.field), exc.value, exc.expected) from None
+        raise _located(r, exc) from None
     r.finish()
     return geometry
 
@@ -220,10 +227,11 @@ def _stator(r: Reader) -> Stator:
             )
         )
         b.finish()
+    inertia = r.matrix("inertia", "inertia", (3, 3))
+    if not np.allclose(inertia, inertia.T) or np.linalg.eigvalsh(0.5 * (inertia + inertia.T)).min() <= 0:
+        raise ModelError(r._at("inertia"), inertia.tolist(), "a symmetric positive definite inertia tensor")
     stator = Stator(
-        mass=r.quantity("mass", "mass", positive=True),
-        inertia=r.matrix("inertia", "inertia", (3, 3)),
-        silent_blocks=tuple(blocks),
+        mass=r.quantity("mass", "mass", positive=True), inertia=inertia, silent_blocks=tuple(blocks)
     )
     r.finish()
     return stator
@@ -279,7 +287,7 @@ def _creep_law(r: Reader) -> PolachLaw:
                 name="Polach (custom)",
             )
         except ModelError as exc:
-            raise ModelError(p._at(exc.field), exc.value, exc.expected) from None
+            raise _located(p, exc) from None
         p.finish()
     else:
         law = polach_dry(contact) if condition == "dry" else polach_wet(contact)

@@ -15,6 +15,7 @@ Annotated values record their source in the shared provenance map under their pa
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -49,7 +50,9 @@ class Reader:
         """The bare value and its unit (if annotated), recording provenance."""
         if key not in self.table:
             if default is _MISSING:
-                raise ModelError(self._at(key), None, "a value (the key is missing)")
+                near = difflib.get_close_matches(key, [k for k in self.table if k not in self.used], n=1)
+                hint = f"; unknown key {self._at(near[0])!r} given instead?" if near else ""
+                raise ModelError(self._at(key), None, f"a value (the key is missing{hint})")
             return default, None
         self.used.add(key)
         value = self.table[key]
@@ -66,6 +69,8 @@ class Reader:
 
     def _convert(self, value: object, unit: str | None, dimension: str, path: str) -> float:
         if unit is not None:
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ModelError(path, value, "a finite number")
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ModelError(path, value, f"a number (the unit {unit!r} is given separately)")
             value = f"{value!r} {unit}"
