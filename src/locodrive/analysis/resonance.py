@@ -68,15 +68,33 @@ class HarmonicResonance:
 
 
 def root_modes(response: HarmonicResponse, modal: ModalResult) -> np.ndarray:
-    """Tab. 3 mode index (0-based) of every root of the response's modal decomposition."""
+    """Tab. 3 mode index (0-based) of every root of the response's modal decomposition.
+
+    Each mode owns the root the modal table paired with it and its complex conjugate; the second real
+    root of an overdamped mode is assigned among the overdamped modes by shape (MAC).
+    """
     if response.modal is None:
         raise AnalysisError("no modal decomposition (defective system): contributions are undefined")
-    shapes = modal.conservative.shapes
-    mac = mass_mac(shapes, response.modal.shapes, response.system.mass)  # (n, 2n)
-    doubled = np.repeat(mac, 2, axis=0)  # each mode takes two roots
-    rows, cols = linear_sum_assignment(1.0 - doubled)
-    owner = np.empty(mac.shape[1], dtype=int)
-    owner[cols] = rows // 2
+    lam = response.modal.eigenvalues
+    owner = np.full(lam.size, -1)
+    for j, mode in enumerate(modal.modes):
+        targets = [mode.eigenvalue] if mode.overdamped else [mode.eigenvalue, mode.eigenvalue.conjugate()]
+        for target in targets:
+            gap = np.where(owner < 0, np.abs(lam - target), np.inf)
+            owner[int(np.argmin(gap))] = j
+    rest = np.flatnonzero(owner < 0)
+    slots = [j for j, mode in enumerate(modal.modes) if mode.overdamped]
+    if rest.size:
+        if not slots:
+            raise AnalysisError("unpaired real roots but no overdamped mode to own them")
+        mac = mass_mac(
+            modal.conservative.shapes[:, slots], response.modal.shapes[:, rest], response.system.mass
+        )
+        rows, cols = linear_sum_assignment(1.0 - mac.T) if rest.size <= len(slots) else (None, None)
+        if rows is None:
+            owner[rest] = np.asarray(slots)[np.argmax(mac, axis=0)]
+        else:
+            owner[rest[rows]] = np.asarray(slots)[cols]
     return owner
 
 

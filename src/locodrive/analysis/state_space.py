@@ -1,18 +1,21 @@
 """Complete modal decomposition of the damped gyroscopic model for fast, exact harmonic responses.
 
 The balanced first-order matrix ``A`` (:func:`~locodrive.analysis.eigen.balanced_first_order`) is
-diagonalized with left and right eigenvectors, ``A v_r = lambda_r v_r``, ``w_r^H A = lambda_r w_r^H``.
-For a force ``f e^{i omega t}`` the steady amplitude is the modal superposition (all 2n roots, nothing
-truncated)
+diagonalized, ``A V = V Lambda``.  For a force ``f e^{i omega t}`` the steady state is the modal
+superposition over all 2n roots (nothing truncated)
 
-    q(omega) = sum_r  u_r  (w_r^H b(f)) / ((w_r^H v_r) (i omega - lambda_r)),   b(f) = (0, Phi^T f)
+    q(omega) = sum_r  u_r p_r / (i omega - lambda_r),   p = V^-1 b(f),   b(f) = (0, Phi^T f)
 
-with ``u_r`` the displacement part of ``v_r``.  One output row and one input column cost O(2n) per
-frequency, which makes dense frequency responses cheap (issue 3 performance target), and every term
-is the contribution of one root, which the resonance report needs.  Defective (non-diagonalizable)
-systems, such as an undamped rigid-body mode, are detected and refused.
+with ``u_r`` the displacement part of the right eigenvector ``v_r``.  The modal participations ``p`` of
+an input are one LU solve with the factorized ``V`` (only the requested input column, never an inverse),
+and one output costs O(n) per frequency: complex-conjugate roots with real input and output are summed
+in pairs with real coefficients, one complex division per pair.  That makes dense frequency responses
+cheap (issue 3 performance target) and gives every root's contribution, which the resonance report
+needs.  Defective (non-diagonalizable) systems, such as an undamped rigid-body mode (double root 0),
+are detected by the condition number of V and refused.
 
-Used by :mod:`locodrive.analysis.response` and :mod:`locodrive.analysis.frf`.
+Used by :mod:`locodrive.analysis.response`, :mod:`locodrive.analysis.frf` and
+:mod:`locodrive.analysis.resonance`.
 """
 
 from __future__ import annotations
@@ -30,13 +33,13 @@ from .eigen import ConservativeModes, balanced_first_order, conservative_modes, 
 
 Complex = NDArray[np.complex128]
 
-#: |w^H v| below this (vectors normalized) means a defective eigenvalue.
-_DEFECTIVE = 1e-9
+#: Reciprocal condition number of the eigenvector matrix below which the system counts as defective.
+_DEFECTIVE_RCOND = 1e-12
 
 
 @dataclass(frozen=True, slots=True)
 class ModalStateSpace:
-    """All 2n roots with their displacement shapes and input projections.
+    """All 2n roots with their displacement shapes and the factorized eigenvector matrix.
 
     Attributes
     ----------
@@ -44,28 +47,47 @@ class ModalStateSpace:
         lambda_r [rad/s].
     shapes : ndarray (n, 2n) complex
         Displacement parts u_r of the right eigenvectors (physical coordinates).
-    participation : ndarray (2n, n) complex
-        Row r maps a physical force vector f to ``(w_r^H b(f)) / (w_r^H v_r)``.
+    modal_input : ndarray (n, n)
+        ``Phi^T``: maps a physical force to the modal forces.
+    factors : tuple
+        LU factorization of the (balanced) right eigenvector matrix V.
     """
 
     eigenvalues: Complex
     shapes: Complex
-    participation: Complex
+    modal_input: Array
+    factors: tuple
+
+    def participation(self, force: Array | Complex) -> Complex:
+        """Modal participations ``p = V^-1 (0, Phi^T f)`` of a force vector (2n,)."""
+        n = self.modal_input.shape[0]
+        b = np.zeros(2 * n, dtype=complex)
+        b[n:] = self.modal_input @ force
+        return sla.lu_solve(self.factors, b)
 
     def response(self, force: Array | Complex, omega: float) -> Complex:
         """Steady displacement amplitude for force amplitude ``force`` at ``omega`` [rad/s]."""
-        return self.shapes @ (self.participation @ force / (1j * omega - self.eigenvalues))
+        return self.shapes @ (self.participation(force) / (1j * omega - self.eigenvalues))
 
     def contributions(self, output: Array, force: Array | Complex, omega: float) -> Complex:
         """Contribution of every root to the scalar output ``output @ q`` at ``omega`` (sums to it)."""
-        return (output @ self.shapes) * (self.participation @ force) / (1j * omega - self.eigenvalues)
+        return (output @ self.shapes) * self.participation(force) / (1j * omega - self.eigenvalues)
 
     def transfer(self, output: Array, force: Array | Complex, omegas: Array) -> Complex:
-        """``output @ q(omega)`` per unit ``force`` at all ``omegas`` [rad/s]: O(2n) per frequency."""
-        residues = (output @ self.shapes) * (self.participation @ force)
-        return (residues[None, :] / (1j * np.asarray(omegas)[:, None] - self.eigenvalues[None, :])).sum(
-            axis=1
-        )
+        """``output @ q(omega)`` per unit ``force`` at all ``omegas`` [rad/s]: O(n) per frequency."""
+        residues = (output @ self.shapes) * self.participation(force)
+        a = 1j * np.asarray(omegas, dtype=float)[:, None]
+        lam = self.eigenvalues
+        if np.iscomplexobj(output) or np.iscomplexobj(force):
+            return (residues[None, :] / (a - lam[None, :])).sum(axis=1)
+        upper, real = lam.imag > 0, lam.imag == 0
+        r, root = residues[upper], lam[upper]
+        # r/(a - root) + conj(r)/(a - conj(root))
+        #   = (2 Re(r) a - 2 Re(r conj(root))) / (a^2 - 2 Re(root) a + |root|^2)
+        numerator = 2.0 * r.real * a - 2.0 * (r * root.conj()).real
+        denominator = a * a - 2.0 * root.real * a + (root.real**2 + root.imag**2)
+        pairs = (numerator / denominator).sum(axis=1)
+        return pairs + (residues[real][None, :] / (a - lam[real][None, :])).sum(axis=1)
 
 
 def modal_state_space(system: LinearSystem, basis: ConservativeModes | None = None) -> ModalStateSpace:
@@ -80,13 +102,15 @@ def modal_state_space(system: LinearSystem, basis: ConservativeModes | None = No
     basis = conservative_modes(system) if basis is None else basis
     a, scale = balanced_first_order(system, basis)
     n = system.size
-    lam, w, v = sla.eig(a, left=True, right=True)
-    norm = np.einsum("ir,ir->r", w.conj(), v)
-    if np.min(np.abs(norm)) < _DEFECTIVE:
+    lam, v = sla.eig(a)
+    factors = sla.lu_factor(v)
+    rcond, _ = sla.lapack.zgecon(factors[0], np.linalg.norm(v, 1), norm="1")
+    if rcond < _DEFECTIVE_RCOND:
         raise AnalysisError(
             "the damped model is defective (repeated roots without independent shapes, e.g. an undamped "
             "rigid-body mode): modal superposition does not apply; use the direct solution"
         )
     shapes = basis.shapes @ (v[:n] / scale[:, None])
-    participation = (w[n:].conj().T @ basis.shapes.T) / norm[:, None]
-    return ModalStateSpace(eigenvalues=snap_zero_roots(lam), shapes=shapes, participation=participation)
+    return ModalStateSpace(
+        eigenvalues=snap_zero_roots(lam), shapes=shapes, modal_input=basis.shapes.T.copy(), factors=factors
+    )

@@ -3,7 +3,9 @@
 Arrays (contract of ``locodrive export``): ``M``, ``K`` (all stiffness: K + K_RM,S + K_P,G + K_DC),
 ``G`` (per unit spin speed), ``B`` (damping at the operating point), ``omega0`` [rad/s], ``dofs``
 (readable names in Tab. 1 order), ``gear_delta`` (mesh deformation vector, d_n = gear_delta @ q) and
-``k_G`` [N/m].  Also ``dof_symbols`` (the paper's symbols), ``creepage``, ``speed_m_s``, ``wheel_load_n``.
+``k_G`` [N/m]; the excitation ``F`` (complex force amplitudes, one column per harmonic, Tab. 1 order,
+eq. 22) and ``harmonics_hz``.  Also ``dof_symbols`` (the paper's symbols), ``creepage``, ``speed_m_s``,
+``wheel_load_n``, ``nominal_torque_n_m``.
 """
 
 from __future__ import annotations
@@ -13,16 +15,18 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
+from ..analysis.response import pulsation_excitation
 from ..drive.system import DriveSystem
 from ..errors import ModelError
 from .atomic import atomic_write
 
-MATRIX_KEYS = ("M", "K", "G", "B", "omega0", "dofs", "gear_delta", "k_G")
+MATRIX_KEYS = ("M", "K", "G", "B", "omega0", "dofs", "gear_delta", "k_G", "F", "harmonics_hz")
 
 
 def matrix_arrays(drive: DriveSystem) -> dict[str, np.ndarray]:
     """The export arrays of a drive system."""
     s, point = drive.system, drive.state.point
+    excitation = pulsation_excitation(drive)
     return {
         "M": np.array(s.mass),
         "K": np.array(s.stiffness),
@@ -36,6 +40,9 @@ def matrix_arrays(drive: DriveSystem) -> dict[str, np.ndarray]:
         "creepage": np.array(point.creepage),
         "speed_m_s": np.array(point.speed),
         "wheel_load_n": np.array(point.wheel_load),
+        "F": np.array(excitation.forces),
+        "harmonics_hz": np.array(excitation.frequencies_hz),
+        "nominal_torque_n_m": np.array(excitation.nominal_torque),
     }
 
 

@@ -9,7 +9,12 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from ..analysis.modal import ModalResult, Mode
+from ..analysis.resonance import HarmonicResonance, ModeContribution
+from ..analysis.response import HarmonicResponse
+from ..dofs import find_dof
 from ..drive.operating import OperatingState
 
 
@@ -60,3 +65,77 @@ def modal_records(result: ModalResult, count: int | None = None) -> list[dict[st
     """The first ``count`` modes (all when None) as dicts."""
     modes = result.modes if count is None else result.first(count)
     return [mode_record(m) for m in modes]
+
+
+def _polar(values) -> dict[str, list[float]]:
+    values = np.asarray(values)
+    return {"amplitude": np.abs(values).tolist(), "phase_rad": np.angle(values).tolist()}
+
+
+def contribution_record(c: ModeContribution) -> dict[str, Any]:
+    """One mode's share of a harmonic's gear force."""
+    return {
+        "mode": c.mode,
+        "f_conservative_hz": c.f_conservative_hz,
+        "f_damped_hz": c.f_damped_hz,
+        "distance_percent": c.distance_percent,
+        "contribution_amplitude_n": abs(c.contribution),
+        "contribution_phase_rad": float(np.angle(c.contribution)),
+        "share": c.share,
+        "projected_share": c.projected_share,
+    }
+
+
+def response_record(
+    response: HarmonicResponse,
+    resonances: tuple[HarmonicResonance, ...],
+    times: np.ndarray,
+    coordinates: tuple[str, ...] = (),
+) -> dict[str, Any]:
+    """Steady response of one operating point: harmonics (Fig. 7), time course (Fig. 8), forces.
+
+    Keys that are contracts: ``harmonics`` (``f_hz``, ``gear_force_amplitude_n``, ``gear_force_phase_rad``),
+    ``t_s``, ``gear_force_n``.
+    """
+    gear = response.gear_force()
+    harmonics = []
+    for k, res in enumerate(resonances):
+        harmonics.append(
+            {
+                "f_hz": float(response.frequencies_hz[k]),
+                "gear_force_amplitude_n": float(abs(gear[k])),
+                "gear_force_phase_rad": float(np.angle(gear[k])),
+                "verdict": res.verdict,
+                "modes_in_band": [contribution_record(c) for c in res.in_band],
+                "largest_contributions": [contribution_record(c) for c in res.largest],
+            }
+        )
+    couplings = [
+        c for c in response.system.components if c.group in ("bearings", "disc clutch", "gear clutch")
+    ]
+    forces = {}
+    for comp in couplings:
+        values = response.coupling_forces(comp.name)
+        forces[comp.name] = {
+            label: _polar(values[i])
+            for i, label in enumerate(comp.labels or [str(i) for i in range(len(values))])
+        }
+    coords = {}
+    for key in coordinates:
+        dof = find_dof(response.system.dofs, key)
+        amp = response.amplitudes[dof.index]
+        coords[dof.name] = {
+            "symbol": dof.symbol,
+            **_polar(amp),
+            "time_course": response.time_course(amp, times).tolist(),
+        }
+    return {
+        "nominal_torque_n_m": response.excitation.nominal_torque,
+        "nominal_torque_kind": response.excitation.nominal_torque_kind,
+        "method": response.method,
+        "harmonics": harmonics,
+        "t_s": np.asarray(times).tolist(),
+        "gear_force_n": response.time_course(gear, times).tolist(),
+        "coupling_forces": forces,
+        "coordinates": coords,
+    }

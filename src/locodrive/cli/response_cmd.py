@@ -1,0 +1,143 @@
+"""``locodrive response``: steady response to the torque pulsations at one or several creepages.
+
+Gear-mesh force amplitude and phase per harmonic (Fig. 7), its time course (Fig. 8), bearing forces,
+clutch torques, any coordinate, and the resonance report with modal contributions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+
+from ..analysis.modal import modal_analysis
+from ..analysis.resonance import resonance_report
+from ..analysis.response import harmonic_response, pulsation_excitation, time_grid
+from ..drive.system import drive_structure, drive_system
+from ..errors import ModelError
+from ..export.records import operating_point_record, response_record
+from ..units import to_si
+from .common import add_model_options, load, operating_point
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the command to the parser."""
+    p = sub.add_parser("response", help="steady response to the motor's torque pulsations (Fig. 7, 8)")
+    add_model_options(p)
+    p.add_argument("--s0", nargs="+", metavar="S0", help="one or several creepages (Fig. 7: 0.002 0.005)")
+    p.add_argument("--speed", metavar="KMH", help="vehicle speed [km/h], or with a unit")
+    p.add_argument("--wheel-load", metavar="N", help="vertical wheel load N0 [N], or with a unit")
+    p.add_argument(
+        "--coordinate",
+        action="append",
+        default=[],
+        metavar="KEY",
+        help="also report a coordinate: Tab. 1 number, symbol (phi_28) or name (repeatable)",
+    )
+    p.add_argument("--t-end", default="0.01", metavar="S", help="end of the time course [s] (default 0.01)")
+    p.add_argument(
+        "--nominal-torque", metavar="M0", help="'motor', 'paper' or a torque [N m] (default: model's)"
+    )
+    p.add_argument(
+        "--band", type=float, default=5.0, metavar="PCT", help="resonance band [+- %%] (default 5)"
+    )
+    p.add_argument("--format", choices=("table", "csv", "json"), default="table")
+    p.add_argument("--plot", metavar="DIR", help="write Fig. 7 and Fig. 8 as PNG and SVG into DIR")
+    p.set_defaults(run=run)
+
+
+def _nominal(text: str | None) -> str | float | None:
+    if text is None or text in ("motor", "paper"):
+        return text
+    value = to_si(text, "torque", "--nominal-torque")
+    if value <= 0:
+        raise ModelError("--nominal-torque", text, "'motor', 'paper' or a torque > 0 N m")
+    return value
+
+
+def compute(args: argparse.Namespace) -> tuple[str, list[dict]]:
+    """Model name and one result record per creepage."""
+    model = load(args)
+    structure = drive_structure(model)
+    t_end = to_si(args.t_end, "time", "--t-end")
+    if not args.band > 0:
+        raise ModelError("--band", args.band, "a band > 0 %")
+    creepages = args.s0 or [None]
+    nominal = _nominal(args.nominal_torque)
+    results = []
+    for s0 in creepages:
+        drive = drive_system(structure, operating_point(args, model, s0=s0))
+        response = harmonic_response(drive, pulsation_excitation(drive, nominal))
+        resonances = resonance_report(response, modal_analysis(drive), band=args.band / 100.0)
+        times = time_grid(response.frequencies_hz, t_end)
+        record = response_record(response, resonances, times, tuple(args.coordinate))
+        results.append(
+            {
+                "creepage": drive.state.point.creepage,
+                "operating_point": operating_point_record(drive.state),
+                **record,
+            }
+        )
+    return model.name, results
+
+
+def render_table(name: str, results: list[dict]) -> str:
+    """Harmonic table, verdicts and coupling forces per creepage."""
+    lines = [name]
+    for r in results:
+        op = r["operating_point"]
+        lines += [
+            "",
+            f"s0 = {op['creepage']:g}, v = {op['speed_kmh']:g} km/h, N0 = {op['wheel_load_n']:g} N;"
+            f" nominal torque M0 = {r['nominal_torque_n_m']:.5g} N m ({r['nominal_torque_kind']})",
+            f"{'f_k [Hz]':>9}  {'|F_G| [N]':>11}  {'phase [rad]':>11}  verdict",
+        ]
+        for h in r["harmonics"]:
+            row = f"{h['f_hz']:9g}  {h['gear_force_amplitude_n']:11.4g}  {h['gear_force_phase_rad']:11.4f}"
+            lines.append(f"{row}  {h['verdict']}")
+        peak = max(abs(x) for x in r["gear_force_n"])
+        lines.append(f"gear force over t in [0, {r['t_s'][-1]:g}] s: max |F_G(t)| = {peak:.4g} N")
+        for comp, parts in r["coupling_forces"].items():
+            amps = ", ".join(f"{k} " + "/".join(f"{a:.3g}" for a in v["amplitude"]) for k, v in parts.items())
+            lines.append(f"  {comp}: {amps}  [N or N m per harmonic]")
+        for cname, c in r["coordinates"].items():
+            amps = "/".join(f"{a:.3g}" for a in c["amplitude"])
+            lines.append(f"  {cname} ({c['symbol']}): amplitudes {amps} per harmonic")
+    return "\n".join(lines)
+
+
+def render_csv(results: list[dict]) -> str:
+    """One row per creepage and harmonic."""
+    out = io.StringIO()
+    fields = ["creepage", "f_hz", "gear_force_amplitude_n", "gear_force_phase_rad", "verdict"]
+    writer = csv.DictWriter(out, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    for r in results:
+        for h in r["harmonics"]:
+            writer.writerow({"creepage": r["creepage"], **{k: h[k] for k in fields[1:]}})
+    return out.getvalue().rstrip("\n")
+
+
+def write_plots(folder: str, results: list[dict]) -> None:
+    """Fig. 7 and Fig. 8 into ``folder``."""
+    from ..plots.response import plot_harmonic_amplitudes, plot_time_course
+    from ..plots.save import save_figure
+
+    freqs = [h["f_hz"] for h in results[0]["harmonics"]]
+    amps = {f"s0 = {r['creepage']:g}": [h["gear_force_amplitude_n"] for h in r["harmonics"]] for r in results}
+    save_figure(plot_harmonic_amplitudes(freqs, amps), folder, "fig7_gear_force_amplitudes")
+    series = {f"s0 = {r['creepage']:g}": r["gear_force_n"] for r in results}
+    save_figure(plot_time_course(results[0]["t_s"], series), folder, "fig8_gear_force_time_course")
+
+
+def run(args: argparse.Namespace) -> str:
+    """Run the command and return its output."""
+    name, results = compute(args)
+    if args.plot:
+        write_plots(args.plot, results)
+    if args.format == "json":
+        return json.dumps({"model": name, "results": results}, indent=1)
+    if args.format == "csv":
+        return render_csv(results)
+    return render_table(name, results)
