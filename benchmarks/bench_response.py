@@ -9,14 +9,13 @@ in the same run.  Target of issue 3: one output to one input at 10,000 frequenci
 from __future__ import annotations
 
 import os
+import platform
+import statistics
+import time
 
 # One BLAS thread: on this shared 2-core machine multi-threaded BLAS under load is erratic (peers.md).
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
-
-import platform
-import statistics
-import time
 
 import numpy as np  # noqa: E402
 import scipy.linalg as sla  # noqa: E402
