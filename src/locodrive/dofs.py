@@ -41,6 +41,10 @@ class Dof:
     direction : str
         What the coordinate moves, in the vehicle's words: ``axial``, ``lateral``, ``longitudinal``,
         ``vertical`` (translations), ``torsion``, ``roll``, ``pitch``, ``yaw`` (rotations).
+    vehicle_direction : str
+        The same motion in the vehicle's axes only (a rotor's axial translation along a lateral motor
+        axis is ``lateral``, a torsion about the lateral axle is ``pitch``); equals ``direction`` where
+        that already is a vehicle word.  Used to match mode descriptions such as the paper's "pitch G".
     """
 
     index: int
@@ -49,6 +53,7 @@ class Dof:
     subsystem: str
     coordinate: str
     direction: str
+    vehicle_direction: str = ""
 
     @property
     def number(self) -> int:
@@ -130,7 +135,12 @@ def find_dof(dofs: DofSet, key: int | str) -> Dof:
 
 
 def node_dofs(
-    start: int, subsystem: str, node_label: str, node_number: int, directions: Sequence[str]
+    start: int,
+    subsystem: str,
+    node_label: str,
+    node_number: int,
+    directions: Sequence[str],
+    vehicle_directions: Sequence[str] | None = None,
 ) -> tuple[Dof, ...]:
     """The six coordinates ``u v w phi theta psi`` of one node, starting at ``start``.
 
@@ -145,8 +155,11 @@ def node_dofs(
     node_number : int
         Node number used in the paper's symbol (``u_16``).
     directions : sequence of 6 str
-        The vehicle direction of each of the six coordinates.
+        The direction word of each of the six coordinates.
+    vehicle_directions : sequence of 6 str, optional
+        The same in vehicle axes (defaults to ``directions``).
     """
+    vehicle = directions if vehicle_directions is None else vehicle_directions
     return tuple(
         Dof(
             index=start + k,
@@ -155,12 +168,15 @@ def node_dofs(
             subsystem=subsystem,
             coordinate=c,
             direction=directions[k],
+            vehicle_direction=vehicle[k],
         )
         for k, c in enumerate(NODE_COORDINATES)
     )
 
 
-def torsion_dofs(start: int, subsystem: str, numbers: Iterable[int]) -> tuple[Dof, ...]:
+def torsion_dofs(
+    start: int, subsystem: str, numbers: Iterable[int], vehicle_direction: str = "torsion"
+) -> tuple[Dof, ...]:
     """Purely torsional coordinates ``phi_n`` of a subsystem, numbered as in the paper."""
     return tuple(
         Dof(
@@ -170,6 +186,7 @@ def torsion_dofs(start: int, subsystem: str, numbers: Iterable[int]) -> tuple[Do
             subsystem=subsystem,
             coordinate="phi",
             direction="torsion",
+            vehicle_direction=vehicle_direction,
         )
         for k, n in enumerate(numbers)
     )

@@ -10,6 +10,7 @@ Used by :mod:`locodrive.modelfile` (model files) and :mod:`locodrive.cli` (optio
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 
@@ -82,6 +83,7 @@ _QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*(.*?)\s*$")
 _FACTOR = re.compile(r"^([^\^]+?)(?:\^?([-+]?\d+))?$")
 
 
+@functools.lru_cache(maxsize=512)
 def _parse_unit(text: str) -> tuple[float, _Dim]:
     """Scale to SI and dimension of a unit expression such as ``"N m/rad"`` or ``"kg/m^3"``."""
     scale, dim = 1.0, [0, 0, 0]
@@ -100,6 +102,19 @@ def _parse_unit(text: str) -> tuple[float, _Dim]:
             scale *= factor**power
             dim = [d + power * fd for d, fd in zip(dim, factor_dim, strict=True)]
     return scale, (dim[0], dim[1], dim[2])
+
+
+def unit_scale(unit: str) -> float:
+    """SI scale factor of a unit expression (``"mm"`` -> 1e-3, ``"km/h"`` -> 1/3.6); KeyError if unknown."""
+    return _parse_unit(unit)[0] if unit else 1.0
+
+
+def split_quantity(text: str) -> tuple[float, str]:
+    """``"1250 mm"`` -> ``(1250.0, "mm")``; raises ValueError if it is not ``<number> <unit>``."""
+    match = _QUANTITY.match(text)
+    if match is None:
+        raise ValueError(text)
+    return float(match.group(1)), match.group(2)
 
 
 def to_si(value: object, dimension: str, field: str) -> float:

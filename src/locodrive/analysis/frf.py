@@ -4,7 +4,7 @@
 superposition over all damped roots (O(2n) per frequency, only the requested row and column; never the
 full inverse).  The frequency set is adaptive: a base grid, plus points spaced ``|alpha_r| / 8`` over
 ``beta_r +- 4 |alpha_r|`` around every damped root in range (the half-power bandwidth of a mode is
-``2 |alpha_r|``), and finally each local maximum is located exactly by a bounded scalar search.  A fixed
+``2 |alpha_r|``), and finally each local maximum is located by zooming into its bracket.  A fixed
 grid would miss the lightly damped peaks (D ~ 1e-5) of the drive.
 
 :func:`gear_force_frf` is the gear-mesh force per unit pulsation torque (issue 3 item 4).
@@ -15,7 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ..component import Array
 from ..drive.build import MESH
@@ -80,20 +79,25 @@ def adaptive_frequencies(roots: Complex, f_min: float, f_max: float, base_points
     return np.unique(np.concatenate(grids))
 
 
+def _locate_peak(modal: ModalStateSpace, output: Array, force: Array, lo: float, hi: float) -> float:
+    """Maximum of |H| on [lo, hi] [Hz] by repeated zooming (21 points, 12 rounds: 1e-13 of the bracket).
+
+    A generic bounded scalar search stops at a tolerance of ~1.5e-8 f, coarser than the half-width of
+    the drive's sharpest peaks (D ~ 1e-7); zooming keeps the relative precision of the bracket.
+    """
+    for _ in range(12):
+        f = np.linspace(lo, hi, 21)
+        k = int(np.argmax(np.abs(modal.transfer(output, force, 2 * np.pi * f))))
+        lo, hi = f[max(k - 1, 0)], f[min(k + 1, 20)]
+    return 0.5 * (lo + hi)
+
+
 def _refine_peaks(
     modal: ModalStateSpace, output: Array, force: Array, f: Array, h: Complex
 ) -> tuple[Array, Complex, Array]:
     mag = np.abs(h)
     peaks = [i for i in range(1, f.size - 1) if mag[i] >= mag[i - 1] and mag[i] >= mag[i + 1]]
-    located = []
-    for i in peaks:
-        res = minimize_scalar(
-            lambda x: -abs(modal.transfer(output, force, np.array([2 * np.pi * x]))[0]),
-            bounds=(f[i - 1], f[i + 1]),
-            method="bounded",
-            options={"xatol": 1e-10 * max(f[i], 1.0)},
-        )
-        located.append(float(res.x))
+    located = [_locate_peak(modal, output, force, f[i - 1], f[i + 1]) for i in peaks]
     if not located:
         return f, h, np.array([])
     f_all = np.unique(np.concatenate([f, located]))

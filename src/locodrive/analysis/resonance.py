@@ -101,9 +101,13 @@ def root_modes(response: HarmonicResponse, modal: ModalResult) -> np.ndarray:
 def mode_contributions(response: HarmonicResponse, modal: ModalResult) -> Complex:
     """Gear-force contribution of every mode (n_modes, K) [N]; columns sum to the gear force."""
     owner = root_modes(response, modal)
-    row = response.system.deformation_vector(MESH)[0] * response.system.component(MESH).spring[0, 0]  # type: ignore[index]
+    mesh = response.system.component(MESH)
+    k_mesh = float(mesh.spring[0, 0])  # type: ignore[index]
+    c_mesh = 0.0 if mesh.dashpot is None else float(mesh.dashpot[0, 0])
+    delta = response.system.deformation_vector(MESH)[0]
     out = np.zeros((len(modal.modes), response.frequencies_hz.size), dtype=complex)
     for k, w in enumerate(response.omegas):
+        row = (k_mesh + 1j * w * c_mesh) * delta  # the mesh force (k + i omega c) d_n, as gear_force()
         per_root = response.modal.contributions(row, response.excitation.forces[:, k], w)  # type: ignore[union-attr]
         np.add.at(out[:, k], owner, per_root)
     return out

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import AnalysisError, ModelError
-from . import export_cmd, frf_cmd, modal_cmd, model_cmd, response_cmd
+from . import calibrate_cmd, export_cmd, frf_cmd, modal_cmd, model_cmd, response_cmd
 
 
 def parser() -> argparse.ArgumentParser:
@@ -20,7 +20,7 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"locodrive {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (modal_cmd, response_cmd, frf_cmd, model_cmd, export_cmd):
+    for module in (modal_cmd, response_cmd, frf_cmd, calibrate_cmd, model_cmd, export_cmd):
         module.register(sub)
     return p
 

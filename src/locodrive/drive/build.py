@@ -63,6 +63,10 @@ def _directions(axes: tuple[str, str, str], shaft: bool) -> tuple[str, ...]:
     return tuple(translations + rotations)
 
 
+def _vehicle_directions(axes: tuple[str, str, str]) -> tuple[str, ...]:
+    return tuple(list(axes) + [_ROTATION_NAMES[a] for a in axes])
+
+
 def drive_coordinates(model: DriveModel) -> tuple[DofSet, DriveLayout]:
     """Named coordinates in Tab. 1 order and the layout of the parts.
 
@@ -78,16 +82,20 @@ def drive_coordinates(model: DriveModel) -> tuple[DofSet, DriveLayout]:
     """
     dofs: list[Dof] = []
     rotor_dirs = _directions(model.rotor_axes, shaft=True)
+    rotor_vehicle = _vehicle_directions(model.rotor_axes)
     for k in range(1, model.rotor.nodes + 1):
-        dofs += node_dofs(len(dofs), "rotor", f"n{k}", k, rotor_dirs)
+        dofs += node_dofs(len(dofs), "rotor", f"n{k}", k, rotor_dirs, rotor_vehicle)
+    axle = _ROTATION_NAMES[model.stator_axes[0]]
     gear_number = model.rotor.nodes + 1
-    dofs += torsion_dofs(len(dofs), "gear", [gear_number])
+    dofs += torsion_dofs(len(dofs), "gear", [gear_number], axle)
     stator_number = gear_number + 1
-    dofs += node_dofs(len(dofs), "stator", "", stator_number, _directions(model.stator_axes, shaft=False))
+    stator_dirs = _directions(model.stator_axes, shaft=False)
+    dofs += node_dofs(len(dofs), "stator", "", stator_number, stator_dirs)
     n_hollow, n_wheelset = len(model.hollow_shaft.inertias), len(model.wheelset.inertias)
     first = stator_number + 1
-    dofs += torsion_dofs(len(dofs), "hollow_shaft", range(first, first + n_hollow))
-    dofs += torsion_dofs(len(dofs), "wheelset", range(first + n_hollow, first + n_hollow + n_wheelset))
+    dofs += torsion_dofs(len(dofs), "hollow_shaft", range(first, first + n_hollow), axle)
+    last = first + n_hollow + n_wheelset
+    dofs += torsion_dofs(len(dofs), "wheelset", range(first + n_hollow, last), axle)
     rotor_size = 6 * model.rotor.nodes
     hollow = tuple(range(rotor_size + 7, rotor_size + 7 + n_hollow))
     wheelset = tuple(range(hollow[-1] + 1, hollow[-1] + 1 + n_wheelset))

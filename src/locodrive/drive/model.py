@@ -236,10 +236,17 @@ class OperatingPoint:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Provenance:
-    """Where a value came from: its source (or the reasoning behind an estimate) and a tag."""
+    """Where a value came from: its source (or the reasoning behind an estimate) and a tag.
+
+    Calibrated values also carry their prior, bounds and a note on the targets they served, as written
+    in the model file (in the entry's unit).
+    """
 
     source: str
     tag: str = ""
+    prior: object = None
+    bounds: object = None
+    note: str = ""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -20,6 +20,7 @@ Axial and torsional parts are linear bar elements with consistent mass.  Used by
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -192,8 +193,12 @@ def _planar_matrices(length: float, section: BeamSection) -> tuple[Array, Array,
     return section.mass_per_length * m_t, m_r, k, gram
 
 
+@functools.lru_cache(maxsize=4096)
 def beam_matrices(length: float, section: BeamSection) -> tuple[Array, Array, Array]:
     """Mass, stiffness and gyroscopic matrices (12 x 12) of a Timoshenko shaft element.
+
+    Pure and cached (a model rebuilt with other bearing or support values reuses its shaft elements);
+    the returned arrays are read-only.
 
     Parameters
     ----------
@@ -243,4 +248,6 @@ def beam_matrices(length: float, section: BeamSection) -> tuple[Array, Array, Ar
     q = section.polar_inertia_per_length * gram
     g[np.ix_(_PLANE_W, _PLANE_V)] = -_SIGN_W @ q
     g[np.ix_(_PLANE_V, _PLANE_W)] = q @ _SIGN_W
+    for a in (m, k, g):
+        a.flags.writeable = False
     return m, k, g

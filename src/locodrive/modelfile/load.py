@@ -338,10 +338,23 @@ def model_from_toml(text: str, origin: str = "model file") -> DriveModel:
     ModelError
         For any invalid content: the message names the TOML path, the value and what was expected.
     """
+    return model_from_data(parse_toml(text, origin), text)
+
+
+def parse_toml(text: str, origin: str = "model file") -> dict:
+    """The TOML document as nested dicts; syntax errors become :class:`ModelError`."""
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(origin, "TOML syntax", f"valid TOML ({exc})") from None
+
+
+def model_from_data(data: dict, text: str = "", check_mass: bool = True) -> DriveModel:
+    """Validate a parsed model document (see :func:`model_from_toml`) into a :class:`DriveModel`.
+
+    ``text`` is kept as the model's source text; ``check_mass=False`` skips the positive-definiteness
+    check of the assembled mass matrix (callers that assemble anyway, such as calibration loops).
+    """
     provenance: dict[str, Provenance] = {}
     root = Reader(data, "", provenance)
     head = root.sub("model")
@@ -403,7 +416,8 @@ def model_from_toml(text: str, origin: str = "model file") -> DriveModel:
         source_text=text,
     )
     root.finish()
-    drive_structure(model)  # checks that the mass matrix is positive definite
+    if check_mass:
+        drive_structure(model)  # checks that the mass matrix is positive definite
     return model
 
 

@@ -62,7 +62,11 @@ class Reader:
                 raise ModelError(self._at(key), sorted(unknown), f"only the keys {sorted(_ANNOTATION_KEYS)}")
             if "source" in value:
                 self.provenance[self._at(key)] = Provenance(
-                    source=str(value["source"]), tag=str(value.get("tag", ""))
+                    source=str(value["source"]),
+                    tag=str(value.get("tag", "")),
+                    prior=value.get("prior"),
+                    bounds=value.get("bounds"),
+                    note=str(value.get("note", "")),
                 )
             return value["value"], value.get("unit")
         return value, None

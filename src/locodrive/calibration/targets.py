@@ -1,0 +1,196 @@
+"""Calibration target files: measured (or published) modes and the uncertain parameters.
+
+Format (TOML)::
+
+    [target]
+    name = "Paper Tab. 3, conservative model (17)"
+    regularization = 1.0            # weight of the priors relative to the frequency residuals
+
+    [[modes]]
+    label = "Tab. 3 mode 2"
+    frequency = "4.07 Hz"
+    subsystems = ["rotor", "gear", "wheelset"]   # where the kinetic energy sits
+    motions = ["torsion", "pitch"]                # which motions (any of the words of locodrive.dofs)
+    strain = ["disc clutch"]                      # couplings that carry the strain energy (optional)
+    weight = 1.0                                  # optional, default 1
+    damped = { alpha = "-1.55 Hz", beta = "0 Hz" } # optional damped root of model (23)
+
+    [[parameters]]
+    path = "disc_clutch.stiffness"                # TOML path in the model file ([*] for all entries)
+    prior = "9.2e4 N m/rad"                       # default: the model's value
+    bounds = ["3e4 N m/rad", "1e6 N m/rad"]
+    sigma = 1.0                                   # prior standard deviation of ln(p)
+
+Every error names the TOML path, the value and what was expected.  Used by
+:mod:`locodrive.calibration.update` and the ``locodrive calibrate`` command.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..drive.model import Provenance
+from ..errors import ModelError
+from ..modelfile.load import parse_toml
+from ..modelfile.reader import Reader
+from ..units import split_quantity, unit_scale
+from .paths import get_value
+
+_DIMENSIONS = (
+    "dimensionless",
+    "length",
+    "mass",
+    "inertia",
+    "stiffness",
+    "torsional_stiffness",
+    "pressure",
+    "density",
+    "angle",
+    "damping",
+    "torsional_damping",
+    "torque",
+    "force",
+    "speed",
+)
+
+
+@dataclass(frozen=True, slots=True)
+class TargetMode:
+    """One target mode: frequency [Hz], its description and weight; optionally a damped root [Hz]."""
+
+    label: str
+    frequency_hz: float
+    subsystems: tuple[str, ...]
+    motions: tuple[str, ...]
+    strain: tuple[str, ...]
+    weight: float = 1.0
+    damped_hz: complex | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class UncertainParameter:
+    """A parameter to fit: TOML path, prior [SI], bounds [SI] and prior spread of ln(p)."""
+
+    path: str
+    prior: float
+    lower: float
+    upper: float
+    sigma: float
+
+
+@dataclass(frozen=True, slots=True)
+class CalibrationTarget:
+    """A whole target file."""
+
+    name: str
+    modes: tuple[TargetMode, ...]
+    parameters: tuple[UncertainParameter, ...]
+    regularization: float
+
+
+def _any_si(value: object, unit: str | None, path: str) -> float:
+    """A number or quantity string of any dimension in SI (the model checks dimensions on rebuild)."""
+    try:
+        if isinstance(value, str):
+            number, text_unit = split_quantity(value)
+            return number * unit_scale(text_unit)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(value)
+        return float(value) * unit_scale(unit or "")
+    except (ValueError, KeyError):
+        raise ModelError(path, value, "a number or '<number> <unit>' with a known unit") from None
+
+
+def _mode(r: Reader) -> TargetMode:
+    damped = None
+    if r.has("damped"):
+        d = r.sub("damped")
+        damped = complex(d.quantity("alpha", "frequency"), d.quantity("beta", "frequency", minimum=0.0))
+        d.finish()
+    strain = tuple(r.raw("strain", [])[0])
+    mode = TargetMode(
+        label=r.string("label"),
+        frequency_hz=r.quantity("frequency", "frequency", minimum=0.0),
+        subsystems=tuple(r.raw("subsystems", [])[0]),
+        motions=tuple(r.raw("motions", [])[0]),
+        strain=strain,
+        weight=r.quantity("weight", "dimensionless", default=1.0, minimum=0.0),
+        damped_hz=damped,
+    )
+    r.finish()
+    return mode
+
+
+def _parameter(r: Reader, model_data: dict) -> UncertainParameter:
+    path = r.string("path")
+    try:
+        current = get_value(model_data, path)
+    except ModelError as exc:
+        raise ModelError(r._at("path"), path, f"a parameter of the model ({exc.expected})") from None
+    prior = current
+    if r.has("prior"):
+        raw, unit = r.raw("prior")
+        prior = _any_si(raw, unit, r._at("prior"))
+    bounds_raw, unit = r.raw("bounds")
+    if not isinstance(bounds_raw, list) or len(bounds_raw) != 2:
+        raise ModelError(r._at("bounds"), bounds_raw, "[lower, upper]")
+    lower, upper = (_any_si(b, unit, f"{r._at('bounds')}[{i}]") for i, b in enumerate(bounds_raw))
+    sigma = r.quantity("sigma", "dimensionless", default=1.0, positive=True)
+    r.finish()
+    if not (0 < lower < upper):
+        raise ModelError(r._at("bounds"), bounds_raw, "0 < lower < upper (parameters are fitted in ln p)")
+    if not (lower <= prior <= upper):
+        raise ModelError(r._at("prior"), prior, f"a prior inside the bounds [{lower:g}, {upper:g}]")
+    return UncertainParameter(path=path, prior=prior, lower=lower, upper=upper, sigma=sigma)
+
+
+def load_target(path: str | Path, model_data: dict) -> CalibrationTarget:
+    """Read and validate a target file against the (parsed) model it calibrates.
+
+    Warns (``UserWarning``) when there are more parameters than target values: the fit is then carried
+    by the priors' regularization alone for some directions.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ModelError("TARGET", str(path), f"a readable target file ({exc.strerror})") from None
+    return target_from_toml(text, model_data, str(path))
+
+
+def target_from_toml(text: str, model_data: dict, origin: str = "target file") -> CalibrationTarget:
+    """Parse a target file's text (see the module docstring)."""
+    provenance: dict[str, Provenance] = {}
+    root = Reader(parse_toml(text, origin), "", provenance)
+    head = root.sub("target")
+    name = head.string("name")
+    regularization = head.quantity("regularization", "dimensionless", default=1.0, minimum=0.0)
+    head.finish()
+    modes = tuple(_mode(m) for m in root.items("modes"))
+    parameters = tuple(_parameter(p, model_data) for p in root.items("parameters"))
+    root.finish()
+    paths = [p.path for p in parameters]
+    if len(set(paths)) != len(paths):
+        raise ModelError("parameters", paths, "each parameter path once")
+    data_count = sum(1 for m in modes if m.frequency_hz > 0) + sum(
+        2 for m in modes if m.damped_hz is not None
+    )
+    if len(parameters) > data_count:
+        warnings.warn(
+            f"{len(parameters)} parameters but only {data_count} target values: the data cannot determine "
+            "all parameters; the priors (regularization) carry the rest",
+            UserWarning,
+            stacklevel=2,
+        )
+        if regularization == 0.0:
+            raise ModelError(
+                "target.regularization",
+                0.0,
+                f"> 0 with more parameters ({len(parameters)}) than data ({data_count})",
+            )
+    if not math.isfinite(regularization):
+        raise ModelError("target.regularization", regularization, "a finite weight")
+    return CalibrationTarget(name=name, modes=modes, parameters=parameters, regularization=regularization)

@@ -1,0 +1,120 @@
+"""Writing an updated model file: the input text with the calibrated entries rewritten in place.
+
+Comments, order and every untouched line of the user's file stay as they are.  Each calibrated entry is
+rewritten as one annotated inline table that records its fitted value, its prior and bounds (in the
+entry's unit), the tag ``T`` and a note naming the targets it served; its original source stays in
+``source``.  The input file is never modified: callers write the returned text to a new file.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+from typing import Any
+
+from ..errors import ModelError
+from .paths import locate
+from .update import CalibrationResult
+
+_HEADER = re.compile(r"^\s*(\[\[?)\s*([A-Za-z0-9_.\-]+)\s*\]\]?\s*(#.*)?$")
+_KEY = re.compile(r"^(\s*)([A-Za-z0-9_\-]+)\s*=")
+
+
+def toml_value(value: Any) -> str:
+    """Serialize a TOML value on one line (numbers, strings, booleans, lists, inline tables)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value) if isinstance(value, int) else f"{value:.12g}"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, list):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + " }"
+    raise ModelError("model file", value, "a TOML-serializable value")
+
+
+def _line_index(lines: list[str], table_path: str, key: str) -> int:
+    """Index of the line ``key = ...`` inside the table at ``table_path`` (``a.b[2]`` for arrays)."""
+    counters: dict[str, int] = {}
+    current = ""
+    for i, line in enumerate(lines):
+        header = _HEADER.match(line)
+        if header:
+            name = header.group(2)
+            if header.group(1) == "[[":
+                counters[name] = counters.get(name, -1) + 1
+                current = f"{name}[{counters[name]}]"
+            else:
+                current = name
+            # nested tables of array entries, e.g. [rotor.copper_bars] after [[rotor.rings]]
+            continue
+        m = _KEY.match(line)
+        if m and m.group(2) == key and current == table_path:
+            return i
+    raise ModelError(
+        "model file", f"{table_path}.{key}", "an entry written on one line that can be rewritten"
+    )
+
+
+def _scaled(values: Any, factor: float) -> Any:
+    if isinstance(values, list):
+        return [_scaled(v, factor) for v in values]
+    return float(f"{values / factor:.12g}") if isinstance(values, int | float) else values
+
+
+def updated_model_text(original_text: str, original_data: dict, result: CalibrationResult) -> str:
+    """The original model file's text with every calibrated entry rewritten from ``result.data``."""
+    from ..units import unit_scale
+
+    lines = original_text.splitlines()
+    targets = ", ".join(m.label.split(":")[0] for m in result.modes if m.target_hz > 0)
+    touched: dict[tuple[str, str], list] = {}
+    for fit in result.parameters:
+        for loc in locate(result.data, fit.path):
+            touched.setdefault((loc.table_path, loc.key), []).append((fit, loc))
+    for (table_path, key), fits in touched.items():
+        entry = fits[0][1].table[key]
+        before = locate(original_data, f"{table_path}.{key}" if table_path else key)[0].table[key]
+        new = dict(entry) if isinstance(entry, dict) else {"value": entry}
+        old_value = before["value"] if isinstance(before, dict) and "value" in before else before
+        scale = unit_scale(new.get("unit", "") or "")
+        prior: Any = copy.deepcopy(old_value)
+        bounds: Any = _pairs(old_value)
+        for fit, loc in fits:
+            if loc.indices:
+                _set(prior, loc.indices, fit.prior / scale)
+                _set(bounds, loc.indices, [fit.lower / scale, fit.upper / scale])
+            else:
+                prior, bounds = fit.prior / scale, [fit.lower / scale, fit.upper / scale]
+        new["prior"] = _clean(prior)
+        new["bounds"] = _clean(bounds)
+        new["tag"] = "T"
+        new.setdefault("source", "")
+        new["note"] = f"calibrated by locodrive to '{result.target.name}' ({targets})"
+        i = _line_index(lines, table_path, key)
+        indent = _KEY.match(lines[i]).group(1)  # type: ignore[union-attr]
+        lines[i] = f"{indent}{key} = {toml_value(new)}"
+    return "\n".join(lines) + "\n"
+
+
+def _pairs(value: Any) -> Any:
+    if isinstance(value, list):
+        return [_pairs(v) for v in value]
+    return [value, value]
+
+
+def _set(container: Any, indices: tuple[int, ...], value: Any) -> None:
+    for i in indices[:-1]:
+        container = container[i]
+    if isinstance(container, list) and indices:
+        container[indices[-1]] = value
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, list):
+        return [_clean(v) for v in value]
+    if isinstance(value, float):
+        return float(f"{value:.12g}")
+    return value

@@ -1,0 +1,194 @@
+"""``locodrive calibrate`` and ``locodrive sensitivity``: model updating and sensitivity tables."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import warnings
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..calibration.study import sensitivity_table
+from ..calibration.targets import load_target, target_from_toml
+from ..calibration.update import CalibrationResult, calibrate
+from ..calibration.writer import updated_model_text
+from ..errors import ModelError
+from ..export.atomic import atomic_write
+from ..modelfile import builtin_text, parse_toml
+from .common import add_model_options
+
+#: Name of the shipped target file (the paper's Tab. 3, conservative column).
+BUILTIN_TARGET = "tab3"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add both commands to the parser."""
+    p = sub.add_parser("calibrate", help="fit uncertain parameters to target modes (model updating)")
+    p.add_argument(
+        "target", metavar="TARGET.toml", help=f"target file, or '{BUILTIN_TARGET}' for the paper's Tab. 3"
+    )
+    add_model_options(p)
+    p.add_argument(
+        "-o", "--output", metavar="FILE.toml", help="updated model file (default: calibrated-model.toml)"
+    )
+    p.add_argument("--max-evaluations", type=int, default=80, metavar="N", help="solver limit (default 80)")
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.set_defaults(run=run_calibrate)
+    s = sub.add_parser("sensitivity", help="relative sensitivities (p/f) df/dp of the first modes")
+    add_model_options(s)
+    s.add_argument("--modes", type=int, default=10, metavar="N", help="number of elastic modes (default 10)")
+    s.add_argument(
+        "--parameter",
+        action="append",
+        default=[],
+        metavar="PATH",
+        help="TOML path (repeatable); default: all",
+    )
+    s.add_argument("--format", choices=("table", "csv", "json"), default="table")
+    s.add_argument("--plot", metavar="DIR", help="write the heat map as PNG and SVG into DIR")
+    s.set_defaults(run=run_sensitivity)
+
+
+def _model_text(args: argparse.Namespace) -> tuple[str, str]:
+    if args.model is None:
+        return builtin_text(), "built-in"
+    try:
+        return Path(args.model).read_text(encoding="utf-8"), args.model
+    except OSError as exc:
+        raise ModelError("--model", args.model, f"a readable model file ({exc.strerror})") from None
+
+
+def _target(name: str, data: dict):
+    if name == BUILTIN_TARGET:
+        text = resources.files("locodrive.calibration").joinpath("data", "tab3_conservative.toml").read_text()
+        return target_from_toml(text, data, "tab3")
+    return load_target(name, data)
+
+
+def _report(result: CalibrationResult) -> str:
+    lines = [
+        f"target: {result.target.name}",
+        f"solver: {result.message} ({result.evaluations} evaluations)",
+        "",
+    ]
+    lines.append(
+        f"{'target mode':<62} {'f* [Hz]':>8} {'start':>8} {'fitted':>8} {'res. %':>7}  model mode / match"
+    )
+    for m in result.modes:
+        lines.append(
+            f"{m.label[:62]:<62} {m.target_hz:8.2f} {m.initial_hz:8.2f} {m.fitted_hz:8.2f}"
+            f" {m.residual_percent:7.2f}  {m.model_mode:>3} / {100 * m.description_score:.0f} %"
+        )
+    lines += ["", f"{'parameter':<40} {'prior':>10} {'fitted':>10} {'bounds':>24}  identifiability"]
+    for p in result.parameters:
+        flag = " (at bound)" if p.at_bound else ""
+        lines.append(
+            f"{p.path:<40} {p.prior:10.4g} {p.fitted:10.4g} {f'[{p.lower:.3g}, {p.upper:.3g}]':>24}"
+            f"  {p.verdict} ({100 * p.information:.0f} %){flag}"
+        )
+    lines += [
+        "",
+        "singular values of the relative sensitivity matrix: "
+        + ", ".join(f"{s:.3g}" for s in result.singular_values),
+    ]
+    return "\n".join(lines)
+
+
+def _json(result: CalibrationResult, output: str) -> str:
+    return json.dumps(
+        {
+            "target": result.target.name,
+            "success": result.success,
+            "message": result.message,
+            "output_model": output,
+            "max_residual_percent": result.max_residual_percent,
+            "modes": [
+                {
+                    "label": m.label,
+                    "target_hz": m.target_hz,
+                    "initial_hz": m.initial_hz,
+                    "fitted_hz": m.fitted_hz,
+                    "residual_percent": m.residual_percent,
+                    "model_mode": m.model_mode,
+                    "description_score": m.description_score,
+                    "characteristic": m.characteristic,
+                }
+                for m in result.modes
+            ],
+            "parameters": [
+                {
+                    "path": p.path,
+                    "prior": p.prior,
+                    "lower": p.lower,
+                    "upper": p.upper,
+                    "fitted": p.fitted,
+                    "at_bound": p.at_bound,
+                    "information": p.information,
+                    "verdict": p.verdict,
+                }
+                for p in result.parameters
+            ],
+            "sensitivity": result.sensitivity.tolist(),
+            "singular_values": result.singular_values.tolist(),
+        },
+        indent=1,
+    )
+
+
+def run_calibrate(args: argparse.Namespace) -> str:
+    """Run ``calibrate`` and return its report."""
+    text, origin = _model_text(args)
+    output = args.output or "calibrated-model.toml"
+    if args.model is not None and Path(output).resolve() == Path(args.model).resolve():
+        raise ModelError("--output", output, "a new file (the input model is never edited in place)")
+    if not Path(output).parent.exists():
+        raise ModelError("--output", output, "a file in an existing folder")
+    data = parse_toml(text, origin)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        target = _target(args.target, data)
+    result = calibrate(data, target, max_evaluations=max(args.max_evaluations, 2))
+    with atomic_write(output, "w") as handle:
+        handle.write(updated_model_text(text, data, result))
+    report = _json(result, output) if args.format == "json" else _report(result) + f"\n\nwrote {output}"
+    notes = "".join(f"warning: {w.message}\n" for w in caught)
+    return notes + report
+
+
+def run_sensitivity(args: argparse.Namespace) -> str:
+    """Run ``sensitivity`` and return the table."""
+    text, origin = _model_text(args)
+    data = parse_toml(text, origin)
+    table = sensitivity_table(data, tuple(args.parameter) or None, max(args.modes, 1))
+    if args.plot:
+        from ..plots.save import save_figure
+
+        save_figure(table.plot(), args.plot, "sensitivity_heatmap")
+    if args.format == "json":
+        return json.dumps(
+            {
+                "frequencies_hz": table.frequencies_hz.tolist(),
+                "parameters": list(table.parameters),
+                "values": table.values.tolist(),
+                "relative_sensitivity": table.relative.tolist(),
+            }
+        )
+    if args.format == "csv":
+        head = "parameter,value," + ",".join(
+            f"f{i + 1}={f:.6g}Hz" for i, f in enumerate(table.frequencies_hz)
+        )
+        rows = [
+            f"{p},{v:.9g}," + ",".join(f"{x:.6g}" for x in table.relative[:, j])
+            for j, (p, v) in enumerate(zip(table.parameters, table.values, strict=True))
+        ]
+        return "\n".join([head, *rows])
+    order = np.argsort(-np.abs(table.relative).max(axis=0))
+    lines = [
+        "relative sensitivities (p/f) df/dp; modes: "
+        + ", ".join(f"{f:.2f} Hz" for f in table.frequencies_hz)
+    ]
+    for j in order:
+        lines.append(f"{table.parameters[j]:<44} " + " ".join(f"{x:7.3f}" for x in table.relative[:, j]))
+    return "\n".join(lines)
