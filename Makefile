@@ -1,10 +1,11 @@
-# Quick start: `make run` (main job on the built-in 109E model), `make test` (full suite).
+# Quick start: `make run` (modal table and the full assessment report of the built-in 109E model in
+# ./report), `make test` (full suite).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint clean
+.PHONY: run test lint clean browser
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -16,8 +17,17 @@ $(STAMP): $(BIN)/python pyproject.toml
 
 run: $(STAMP)
 	$(BIN)/locodrive modal
+	$(BIN)/locodrive report -o report
 
-test: $(STAMP)
+# The report's browser test needs Debian's chromium: installed here when missing (root and apt only).
+browser:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing chromium for the report's browser test"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
+	  else echo "chromium missing and not installable here: the browser test will be skipped"; fi; }
+
+test: $(STAMP) browser
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/python -m pytest -q
 

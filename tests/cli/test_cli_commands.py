@@ -30,6 +30,13 @@ MODE_KEYS = {
 SCRIPT = Path(sys.executable).with_name("locodrive")
 
 
+def ld_model():
+    """The built-in model (its calibrated mesh stiffness is the reference for the export)."""
+    import locodrive
+
+    return locodrive.builtin_model()
+
+
 def run(capsys, *argv: str) -> tuple[int, str, str]:
     code = main(list(argv))
     captured = capsys.readouterr()
@@ -219,7 +226,7 @@ def test_export_npz(exported):
         assert data["gear_delta"].shape == (127,)
         assert data["dofs"].shape == (127,)
         dofs = [str(d) for d in data["dofs"]]
-        assert float(data["k_G"]) == pytest.approx(2.5e9)
+        assert float(data["k_G"]) == pytest.approx(ld_model().mesh.stiffness)
         assert float(data["omega0"]) > 0
         M, K, delta = data["M"], data["K"], data["gear_delta"]
     assert dofs[0] == "rotor.n1.u"

@@ -148,6 +148,8 @@ def _leaves(node: object, path: str = ""):
 LEAVES = list(_leaves(tomllib.loads(builtin_text())))
 ANNOTATED = [(p, v) for p, _, v, annotated in LEAVES if annotated]
 BARE = [(p, k, v) for p, k, v, annotated in LEAVES if not annotated]
+
+
 def test_builtin_file_has_many_annotated_values():
     assert len(ANNOTATED) >= 80
 
@@ -227,9 +229,9 @@ def test_builtin_units_are_converted(model):
     assert model.rotor.node_x[-1] == pytest.approx(1.26)  # [.., 1260] mm
     assert model.wheel_radius == pytest.approx(0.625)
     assert model.mesh.normal_pressure_angle == pytest.approx(math.radians(20))
-    assert model.mesh.stiffness == pytest.approx(2.5e9)
+    assert model.gear_clutch.stiffness == pytest.approx(3e7)  # "3e7" with unit "N m/rad"
     assert model.gear_inertia == pytest.approx(30.0)
-    assert model.disc_clutch.stiffness == pytest.approx(9.2e4)
+    assert model.disc_clutch.stiffness == pytest.approx(3e5)  # calibrated: the lower plausible bound
     assert model.operating_point.speed == pytest.approx(200 / 3.6)
 
 
@@ -330,13 +332,13 @@ def test_unknown_annotation_key(text):
 
 
 def test_typo_of_a_required_key_is_an_error(text):
-    bad = replace_once(text, "stiffness = { value = 9.2e4,", "stifness = { value = 9.2e4,")
+    bad = replace_once(text, "[disc_clutch]\nstiffness =", "[disc_clutch]\nstifness =")
     err = load_error(bad)
     assert err.field.startswith("disc_clutch.")
 
 
 def test_typo_of_a_required_key_names_the_typo(text):
-    bad = replace_once(text, "stiffness = { value = 9.2e4,", "stifness = { value = 9.2e4,")
+    bad = replace_once(text, "[disc_clutch]\nstiffness =", "[disc_clutch]\nstifness =")
     assert "disc_clutch.stifness" in str(load_error(bad))
 
 
@@ -486,7 +488,9 @@ def test_gear_mesh_loaded_flank(text):
 
 def test_stator_inertia_not_positive_definite_names_the_path(text):
     bad = replace_once(
-        text, "[[300, 0, 0], [0, 410, 0], [0, 0, 450]]", "[[300, 0, 0], [0, -410, 0], [0, 0, 450]]"
+        text,
+        "[[284.7, 0, 0], [0, 395.4, 0], [0, 0, 465.7]]",
+        "[[284.7, 0, 0], [0, -395.4, 0], [0, 0, 465.7]]",
     )
     err = load_error(bad)
     assert err.field == "stator.inertia"
@@ -494,7 +498,9 @@ def test_stator_inertia_not_positive_definite_names_the_path(text):
 
 def test_stator_inertia_not_positive_definite_is_a_model_error(text):
     bad = replace_once(
-        text, "[[300, 0, 0], [0, 410, 0], [0, 0, 450]]", "[[300, 0, 0], [0, -410, 0], [0, 0, 450]]"
+        text,
+        "[[284.7, 0, 0], [0, 395.4, 0], [0, 0, 465.7]]",
+        "[[284.7, 0, 0], [0, -395.4, 0], [0, 0, 465.7]]",
     )
     assert "positive definite" in str(load_error(bad))
 

@@ -55,7 +55,7 @@ def light_peaks(case):
     """(beta, alpha, true local max of |H|) for every observable lightly damped root below 3 kHz."""
     _, modal, _, row, unit = case
     return [
-        (beta, alpha, true_local_max(modal, row, unit, beta, alpha)[0])
+        (beta, alpha, *true_local_max(modal, row, unit, beta, alpha))
         for _, beta, alpha in observable_light_roots(modal, row, unit)
     ]
 
@@ -125,7 +125,7 @@ def test_every_observable_light_root_has_a_located_peak(case, light_peaks):
     _, _, frf, _, _ = case
     assert len(light_peaks) >= 30  # most of the 53 roots below 3 kHz
     peaks = np.asarray(frf.peak_frequencies_hz)
-    for beta, alpha, _ in light_peaks:
+    for beta, alpha, _, _ in light_peaks:
         nearest = peaks[np.argmin(np.abs(peaks - beta))]
         assert abs(nearest - beta) <= max(alpha, 1e-6 * beta), (beta, alpha, nearest)
 
@@ -140,7 +140,7 @@ def test_adaptive_grid_does_not_miss_the_top_peak(case, light_peaks):
     )
     assert uniform_max <= adaptive_max * (1 + 1e-6)
     # the true top: the largest local maximum around the observable lightly damped roots
-    top = max(peak for _, _, peak in light_peaks)
+    top = max(peak for _, _, peak, _ in light_peaks)
     assert top >= uniform_max
     assert adaptive_max >= top * (1 - 1e-6)
 
@@ -149,8 +149,10 @@ def test_located_peaks_are_the_local_maxima(case, light_peaks):
     _, modal, frf, row, unit = case
     peaks = np.asarray(frf.peak_frequencies_hz)
     worst = 0.0
-    for beta, _, top in light_peaks:
-        nearest = peaks[np.argmin(np.abs(peaks - beta))]
+    for _, _, top, f_top in light_peaks:
+        # the maximum near a root may belong to a sharper neighbour inside beta +- 4 alpha: compare with
+        # the located peak nearest to where the true maximum is
+        nearest = peaks[np.argmin(np.abs(peaks - f_top))]
         located = abs(modal.transfer(row, unit, np.array([2 * np.pi * nearest]))[0])
         worst = max(worst, 1.0 - located / top)
     assert worst <= 1e-6

@@ -3,8 +3,9 @@
 A path names a value as the model file and its error messages do: ``disc_clutch.stiffness``,
 ``bearings[0].stiffness[0]``, ``stator.inertia[1][1]``, ``wheelset.stiffnesses[2]``.  ``[*]`` addresses
 every entry of an array of tables at once: ``stator.silent_blocks[*].stiffness[1]`` is one parameter, the
-radial stiffness of all silent blocks.  Values are read in SI and written back in the unit the file uses
-for them, so an updated document stays readable.
+radial stiffness of all silent blocks (its value is the first entry's; setting it scales all entries by
+one factor, so entries that differ keep their ratios).  Values are read in SI and written back in the
+unit the file uses for them, so an updated document stays readable.
 
 Used by calibration and sensitivity studies (and by parameter sweeps that vary model values).
 """
@@ -126,19 +127,37 @@ def _from_si(raw: Any, unit: str | None, si: float) -> Any:
 
 
 def with_value(data: dict, path: str, si: float) -> dict:
-    """A copy of ``data`` with every number addressed by ``path`` set to ``si`` (SI units)."""
+    """A copy of ``data`` with the number(s) addressed by ``path`` set so that the first equals ``si``.
+
+    A ``[*]`` path addressing several entries scales them all by the same factor ``si / first``: entries
+    of equal value all become ``si``, entries that differ keep their ratios (one parameter, one factor).
+    """
     out = copy.deepcopy(data)
-    for loc in locate(out, path):
+    locations = locate(out, path)
+    first = get_value(data, path)
+    for loc in locations:
         entry = loc.table[loc.key]
         annotated = isinstance(entry, dict) and "value" in entry
         value, unit = _container(loc)
+        raw = _element(value, loc.indices, path)
+        target = si if len(locations) == 1 or first == 0.0 else _to_si(raw, unit, path) * si / first
         if not loc.indices:
-            new = _from_si(value, unit, si)
+            new = _from_si(value, unit, target)
             if annotated:
                 entry["value"] = new
             else:
                 loc.table[loc.key] = new
             continue
         parent = _element(value, loc.indices[:-1], path)
-        parent[loc.indices[-1]] = _from_si(parent[loc.indices[-1]], unit, si)
+        parent[loc.indices[-1]] = _from_si(parent[loc.indices[-1]], unit, target)
+    return out
+
+
+def ratios(data: dict, path: str) -> list[float]:
+    """Value of every entry addressed by ``path`` relative to the first (1.0 for a single entry)."""
+    first = get_value(data, path)
+    out = []
+    for loc in locate(data, path):
+        value, unit = _container(loc)
+        out.append(_to_si(_element(value, loc.indices, path), unit, path) / first if first else 1.0)
     return out

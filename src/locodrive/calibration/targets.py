@@ -104,19 +104,46 @@ def _any_si(value: object, unit: str | None, path: str) -> float:
         raise ModelError(path, value, "a number or '<number> <unit>' with a known unit") from None
 
 
+#: Words a target mode may use (locodrive.dofs, drive.build component groups).
+SUBSYSTEMS = ("rotor", "gear", "stator", "hollow_shaft", "wheelset")
+MOTIONS = ("axial", "lateral", "longitudinal", "vertical", "torsion", "roll", "pitch", "yaw")
+STRAIN_GROUPS = (
+    "rotor shaft",
+    "copper bars",
+    "silent blocks",
+    "bearings",
+    "gear mesh",
+    "disc clutch",
+    "hollow shaft",
+    "wheelset",
+    "gear clutch",
+)
+
+
+def _words(r: Reader, key: str, allowed: tuple[str, ...], prefixed: bool = False) -> tuple[str, ...]:
+    value, _ = r.raw(key, [])
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ModelError(r._at(key), value, "a list of strings")
+    for k, word in enumerate(value):
+        sub, _, motion = word.rpartition(":") if prefixed else ("", "", word)
+        if motion not in allowed or (sub and sub not in SUBSYSTEMS):
+            expected = ", ".join(allowed) + (" (optionally 'subsystem:motion')" if prefixed else "")
+            raise ModelError(f"{r._at(key)}[{k}]", word, f"one of {expected}")
+    return tuple(value)
+
+
 def _mode(r: Reader) -> TargetMode:
     damped = None
     if r.has("damped"):
         d = r.sub("damped")
         damped = complex(d.quantity("alpha", "frequency"), d.quantity("beta", "frequency", minimum=0.0))
         d.finish()
-    strain = tuple(r.raw("strain", [])[0])
     mode = TargetMode(
         label=r.string("label"),
         frequency_hz=r.quantity("frequency", "frequency", minimum=0.0),
-        subsystems=tuple(r.raw("subsystems", [])[0]),
-        motions=tuple(r.raw("motions", [])[0]),
-        strain=strain,
+        subsystems=_words(r, "subsystems", SUBSYSTEMS),
+        motions=_words(r, "motions", MOTIONS, prefixed=True),
+        strain=_words(r, "strain", STRAIN_GROUPS),
         weight=r.quantity("weight", "dimensionless", default=1.0, minimum=0.0),
         damped_hz=damped,
     )
@@ -130,6 +157,8 @@ def _parameter(r: Reader, model_data: dict) -> UncertainParameter:
         current = get_value(model_data, path)
     except ModelError as exc:
         raise ModelError(r._at("path"), path, f"a parameter of the model ({exc.expected})") from None
+    if current == 0.0:
+        raise ModelError(r._at("path"), path, "a parameter with a non-zero value (it is fitted in ln p)")
     prior = current
     if r.has("prior"):
         raw, unit = r.raw("prior")
@@ -159,6 +188,12 @@ def load_target(path: str | Path, model_data: dict) -> CalibrationTarget:
     except OSError as exc:
         raise ModelError("TARGET", str(path), f"a readable target file ({exc.strerror})") from None
     return target_from_toml(text, model_data, str(path))
+
+
+def modes_from_toml(text: str, origin: str = "target file") -> tuple[TargetMode, ...]:
+    """Only the ``[[modes]]`` of a target file (for comparisons that fit nothing)."""
+    root = Reader(parse_toml(text, origin), "", {})
+    return tuple(_mode(m) for m in root.items("modes"))
 
 
 def target_from_toml(text: str, model_data: dict, origin: str = "target file") -> CalibrationTarget:

@@ -13,7 +13,8 @@ import re
 from typing import Any
 
 from ..errors import ModelError
-from .paths import locate
+from ..units import split_quantity, unit_scale
+from .paths import locate, ratios
 from .update import CalibrationResult
 
 _HEADER = re.compile(r"^\s*(\[\[?)\s*([A-Za-z0-9_.\-]+)\s*\]\]?\s*(#.*)?$")
@@ -66,37 +67,87 @@ def _scaled(values: Any, factor: float) -> Any:
 
 def updated_model_text(original_text: str, original_data: dict, result: CalibrationResult) -> str:
     """The original model file's text with every calibrated entry rewritten from ``result.data``."""
-    from ..units import unit_scale
-
     lines = original_text.splitlines()
-    targets = ", ".join(m.label.split(":")[0] for m in result.modes if m.target_hz > 0)
+    targets = _target_list([m.label.split(":")[0] for m in result.modes if m.target_hz > 0])
     touched: dict[tuple[str, str], list] = {}
     for fit in result.parameters:
-        for loc in locate(result.data, fit.path):
-            touched.setdefault((loc.table_path, loc.key), []).append((fit, loc))
+        for loc, ratio in zip(locate(result.data, fit.path), ratios(original_data, fit.path), strict=True):
+            touched.setdefault((loc.table_path, loc.key), []).append((fit, loc, ratio))
     for (table_path, key), fits in touched.items():
         entry = fits[0][1].table[key]
         before = locate(original_data, f"{table_path}.{key}" if table_path else key)[0].table[key]
         new = dict(entry) if isinstance(entry, dict) else {"value": entry}
         old_value = before["value"] if isinstance(before, dict) and "value" in before else before
-        scale = unit_scale(new.get("unit", "") or "")
+        unit = new.get("unit") or _string_unit(old_value)
+        scale = unit_scale(unit or "")
         prior: Any = copy.deepcopy(old_value)
         bounds: Any = _pairs(old_value)
-        for fit, loc in fits:
+        value = copy.deepcopy(new["value"])
+        for fit, loc, ratio in fits:
+            limits = [ratio * fit.lower / scale, ratio * fit.upper / scale]
             if loc.indices:
-                _set(prior, loc.indices, fit.prior / scale)
-                _set(bounds, loc.indices, [fit.lower / scale, fit.upper / scale])
+                _set(prior, loc.indices, ratio * fit.prior / scale)
+                _set(bounds, loc.indices, limits)
+                _set(value, loc.indices, _rounded(_get(value, loc.indices)))  # only calibrated entries
             else:
-                prior, bounds = fit.prior / scale, [fit.lower / scale, fit.upper / scale]
-        new["prior"] = _clean(prior)
-        new["bounds"] = _clean(bounds)
+                prior, bounds, value = ratio * fit.prior / scale, limits, _rounded(value)
+        with_unit = isinstance(old_value, str)
+        new["value"] = value
+        new["prior"] = _as_written(_clean(prior), unit if with_unit else None)
+        new["bounds"] = _as_written(_clean(bounds), unit if with_unit else None)
         new["tag"] = "T"
         new.setdefault("source", "")
-        new["note"] = f"calibrated by locodrive to '{result.target.name}' ({targets})"
+        new["note"] = f"calibrated by locodrive to '{result.target.name}': {targets}"
         i = _line_index(lines, table_path, key)
         indent = _KEY.match(lines[i]).group(1)  # type: ignore[union-attr]
         lines[i] = f"{indent}{key} = {toml_value(new)}"
     return "\n".join(lines) + "\n"
+
+
+#: Significant digits of calibrated values written to the model file.
+DIGITS = 4
+
+
+def _rounded(value: Any) -> Any:
+    if isinstance(value, list):
+        return [_rounded(v) for v in value]
+    if isinstance(value, float):
+        return float(f"{value:.{DIGITS}g}")
+    if isinstance(value, str):  # "85.0000001 deg"
+        number, unit = split_quantity(value)
+        return f"{number:.{DIGITS}g} {unit}".strip()
+    return value
+
+
+def _string_unit(value: Any) -> str | None:
+    """The unit of a value written as a string with unit (``"80 deg"`` -> ``"deg"``)."""
+    if isinstance(value, str):
+        return split_quantity(value)[1] or None
+    return None
+
+
+def _as_written(value: Any, unit: str | None) -> Any:
+    """Numbers in the entry's unit, as strings with that unit where the file writes the value so."""
+    if unit is None:
+        return value
+    if isinstance(value, list):
+        return [_as_written(v, unit) for v in value]
+    return f"{value:.12g} {unit}"
+
+
+def _get(container: Any, indices: tuple[int, ...]) -> Any:
+    for i in indices:
+        container = container[i]
+    return container
+
+
+def _target_list(labels: list[str]) -> str:
+    """``["Tab. 3 mode 2", "Tab. 3 mode 3"]`` -> ``"Tab. 3 modes 2, 3"`` (plain join otherwise)."""
+    parts = [re.match(r"^(.*?)\s*(\d+)$", label) for label in labels]
+    if parts and all(parts) and len({p.group(1) for p in parts if p}) == 1:
+        head = parts[0].group(1)  # type: ignore[union-attr]
+        return f"{head}s " + ", ".join(p.group(2) for p in parts if p)
+    return ", ".join(labels)
 
 
 def _pairs(value: Any) -> Any:

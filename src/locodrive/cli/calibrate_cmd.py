@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import warnings
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from ..calibration.study import sensitivity_table
-from ..calibration.targets import load_target, target_from_toml
+from ..calibration.tab3 import tab3_target
+from ..calibration.targets import CalibrationTarget, load_target
 from ..calibration.update import CalibrationResult, calibrate
 from ..calibration.writer import updated_model_text
 from ..errors import ModelError
@@ -60,10 +61,9 @@ def _model_text(args: argparse.Namespace) -> tuple[str, str]:
         raise ModelError("--model", args.model, f"a readable model file ({exc.strerror})") from None
 
 
-def _target(name: str, data: dict):
+def _target(name: str, data: dict) -> CalibrationTarget:
     if name == BUILTIN_TARGET:
-        text = resources.files("locodrive.calibration").joinpath("data", "tab3_conservative.toml").read_text()
-        return target_from_toml(text, data, "tab3")
+        return tab3_target(data)
     return load_target(name, data)
 
 
@@ -153,8 +153,9 @@ def run_calibrate(args: argparse.Namespace) -> str:
     with atomic_write(output, "w") as handle:
         handle.write(updated_model_text(text, data, result))
     report = _json(result, output) if args.format == "json" else _report(result) + f"\n\nwrote {output}"
-    notes = "".join(f"warning: {w.message}\n" for w in caught)
-    return notes + report
+    for w in caught:  # to stderr: stdout stays valid JSON with --format json
+        print(f"locodrive calibrate: warning: {w.message}", file=sys.stderr)
+    return report
 
 
 def run_sensitivity(args: argparse.Namespace) -> str:
@@ -186,8 +187,7 @@ def run_sensitivity(args: argparse.Namespace) -> str:
         return "\n".join([head, *rows])
     order = np.argsort(-np.abs(table.relative).max(axis=0))
     lines = [
-        "relative sensitivities (p/f) df/dp; modes: "
-        + ", ".join(f"{f:.2f} Hz" for f in table.frequencies_hz)
+        "relative sensitivities (p/f) df/dp; modes: " + ", ".join(f"{f:.2f} Hz" for f in table.frequencies_hz)
     ]
     for j in order:
         lines.append(f"{table.parameters[j]:<44} " + " ".join(f"{x:7.3f}" for x in table.relative[:, j]))

@@ -9,7 +9,19 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import AnalysisError, ModelError
-from . import calibrate_cmd, export_cmd, frf_cmd, modal_cmd, model_cmd, response_cmd
+from . import (
+    calibrate_cmd,
+    campbell_cmd,
+    export_cmd,
+    frf_cmd,
+    modal_cmd,
+    model_cmd,
+    montecarlo_cmd,
+    report_cmd,
+    response_cmd,
+    stability_cmd,
+    sweep_cmd,
+)
 
 
 def parser() -> argparse.ArgumentParser:
@@ -20,7 +32,19 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"locodrive {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (modal_cmd, response_cmd, frf_cmd, calibrate_cmd, model_cmd, export_cmd):
+    for module in (
+        report_cmd,
+        modal_cmd,
+        response_cmd,
+        frf_cmd,
+        calibrate_cmd,
+        model_cmd,
+        export_cmd,
+        sweep_cmd,
+        campbell_cmd,
+        stability_cmd,
+        montecarlo_cmd,
+    ):
         module.register(sub)
     return p
 

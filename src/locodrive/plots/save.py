@@ -21,3 +21,16 @@ def save_figure(fig, folder: str | Path, stem: str, formats: tuple[str, ...] = (
         paths.append(path)
     plt.close(fig)
     return paths
+
+
+def figure_bytes(fig, fmt: str = "png", dpi: int = 110, close: bool = True) -> bytes:
+    """The figure rendered to bytes (PNG or SVG), then closed."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=fmt, dpi=dpi)
+    if close:
+        plt.close(fig)
+    return buffer.getvalue()

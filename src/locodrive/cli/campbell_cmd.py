@@ -1,0 +1,178 @@
+"""``locodrive campbell``: Campbell diagram over speed, modes tracked by shape, crossings with excitations."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+import xarray as xr
+
+from ..errors import ModelError
+from ..studies.campbell import CampbellResult, campbell_diagram
+from ..studies.excitation import PINION_TEETH, parse_frequency_law
+from ..studies.sweep import model_attrs, write_netcdf
+from ..units import to_si
+from .common import add_model_options, load
+from .study_options import add_output_options, csv_text, parse_values
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the command to the parser."""
+    p = sub.add_parser("campbell", help="damped frequencies over speed (tracked by shape) and crossings")
+    add_model_options(p)
+    p.add_argument("--speeds", default="5:220:44", metavar="VALUES", help="speeds [km/h] (default 5:220:44)")
+    p.add_argument("--s0", metavar="S0", help="creepage (default: model's)")
+    p.add_argument("--wheel-load", metavar="N", help="wheel load [N] (default: model's)")
+    p.add_argument("--rail", choices=("model", "dry", "wet"), default="model")
+    p.add_argument("--modes", type=int, metavar="N", help="tracked modes reported (default: below 3 kHz)")
+    p.add_argument(
+        "--pinion-teeth",
+        type=int,
+        default=PINION_TEETH,
+        metavar="Z",
+        help=f"pinion teeth z_P for the mesh line z_P f_rotor (default {PINION_TEETH}; 0: none)",
+    )
+    p.add_argument("--rotor-orders", type=int, nargs="*", default=[1], metavar="K", help="rotor orders (1)")
+    p.add_argument("--pwm-carrier", metavar="LAW", help="carrier f_c: Hz, table 'KMH:HZ,...' or expression")
+    p.add_argument(
+        "--pwm-supply", metavar="LAW", help="supply f_1: Hz, table or expression (e.g. '3*f_rotor')"
+    )
+    p.add_argument(
+        "--pwm-orders",
+        nargs="+",
+        default=["1:3", "2:0", "3:3"],
+        metavar="M:N",
+        help="inverter lines m f_c +- n f_1 (default 1:3 2:0 3:3)",
+    )
+    p.add_argument("--no-fixed", action="store_true", help="leave out the model's fixed harmonics (Tab. 2)")
+    add_output_options(p, "write the Campbell diagram as PNG and SVG into DIR")
+    p.set_defaults(run=run)
+
+
+def _orders(items: list[str]) -> tuple[tuple[int, int], ...]:
+    out = []
+    for item in items:
+        m, sep, n = item.partition(":")
+        try:
+            out.append((int(m), int(n)))
+        except ValueError:
+            raise ModelError("--pwm-orders", item, "M:N with integers, e.g. 1:3") from None
+        if not sep:
+            raise ModelError("--pwm-orders", item, "M:N with integers, e.g. 1:3")
+    return tuple(out)
+
+
+def line_options(args: argparse.Namespace) -> dict:
+    """Keyword arguments of :func:`locodrive.studies.campbell.excitation_lines` from the options."""
+    if (args.pwm_carrier is None) != (args.pwm_supply is None):
+        raise ModelError("--pwm-carrier/--pwm-supply", "only one given", "both carrier and supply laws")
+    return {
+        "fixed": not args.no_fixed,
+        "carrier": None if args.pwm_carrier is None else parse_frequency_law(args.pwm_carrier),
+        "supply": None if args.pwm_supply is None else parse_frequency_law(args.pwm_supply),
+        "pwm_orders": _orders(args.pwm_orders),
+        "pinion_teeth": args.pinion_teeth or None,
+        "rotor_orders": tuple(args.rotor_orders),
+    }
+
+
+def campbell_dataset(result: CampbellResult, model) -> xr.Dataset:
+    """The Campbell result as a labelled dataset (speed x mode, lines, crossings in the attributes)."""
+    mac = np.vstack([np.full((1, result.mac.shape[1]), np.nan), result.mac])
+    lines = np.array([line.frequencies_hz for line in result.lines]).reshape(len(result.lines), -1)
+    crossings = [
+        {
+            "speed_kmh": 3.6 * c.speed,
+            "mode": c.mode,
+            "excitation": c.excitation,
+            "frequency_hz": c.frequency_hz,
+            "damping_factor": c.damping_factor,
+        }
+        for c in result.crossings
+    ]
+    return xr.Dataset(
+        {
+            "alpha_hz": (("speed", "mode"), result.eigenvalues.real / (2 * np.pi), {"units": "Hz"}),
+            "beta_hz": (("speed", "mode"), result.frequencies_hz, {"units": "Hz"}),
+            "damping_factor": (("speed", "mode"), result.damping_factors, {"units": "1"}),
+            "tracking_mac": (("speed", "mode"), mac, {"long_name": "MAC with the previous speed"}),
+            "rotor_hz": (("speed",), result.rotor_hz, {"units": "Hz"}),
+            "excitation_hz": (("line", "speed"), lines, {"units": "Hz"}),
+        },
+        coords={
+            "speed": ("speed", result.speeds, {"units": "m/s"}),
+            "mode": ("mode", np.array(result.modes, dtype=np.int32)),
+            "line": ("line", np.array([line.label for line in result.lines], dtype=str)),
+        },
+        attrs={
+            **model_attrs(model),
+            "title": "locodrive Campbell diagram",
+            "creepage": result.creepage,
+            "wheel_load_n": result.wheel_load,
+            "rail": result.rail,
+            "crossings": json.dumps(crossings),
+        },
+    )
+
+
+def run(args: argparse.Namespace) -> str:
+    """Run the command and return its output."""
+    model = load(args)
+    speeds = parse_values(args.speeds, "--speeds", "speed", "km/h")
+    s0 = None if args.s0 is None else to_si(args.s0, "dimensionless", "--s0")
+    load_n = None if args.wheel_load is None else to_si(args.wheel_load, "force", "--wheel-load")
+    if args.modes is not None and args.modes < 1:
+        raise ModelError("--modes", args.modes, "a number of modes >= 1")
+    result = campbell_diagram(
+        model,
+        speeds,
+        creepage=s0,
+        wheel_load=load_n,
+        rail=args.rail,
+        count=args.modes,
+        line_options=line_options(args),
+    )
+    if args.netcdf:
+        write_netcdf(campbell_dataset(result, model), args.netcdf)
+    if args.plot:
+        from ..plots.save import save_figure
+
+        save_figure(result.plot(), args.plot, "campbell")
+    rows = [
+        {
+            "speed_kmh": 3.6 * c.speed,
+            "mode": c.mode,
+            "excitation": c.excitation,
+            "frequency_hz": c.frequency_hz,
+            "damping_factor": c.damping_factor,
+        }
+        for c in result.crossings
+    ]
+    if args.format == "json":
+        return json.dumps(
+            {
+                "model": model.name,
+                "speeds_kmh": (3.6 * result.speeds).tolist(),
+                "modes": list(result.modes),
+                "beta_hz": result.frequencies_hz.T.tolist(),
+                "damping_factor": result.damping_factors.T.tolist(),
+                "lines": {line.label: line.frequencies_hz.tolist() for line in result.lines},
+                "crossings": rows,
+            }
+        )
+    if args.format == "csv":
+        return csv_text(rows) or "speed_kmh,mode,excitation,frequency_hz,damping_factor"
+    lines = [
+        f"{model.name}: Campbell diagram, {len(speeds)} speeds {3.6 * speeds[0]:g}-{3.6 * speeds[-1]:g} km/h,"
+        f" s0 = {result.creepage:g}, {result.rail} rail, {len(result.modes)} modes tracked by shape"
+        f" (lowest step MAC {float(np.min(result.mac)):.3f})",
+        f"{len(rows)} crossings with {len(result.lines)} excitation lines",
+        f"{'v [km/h]':>9}  {'mode':>4}  {'f [Hz]':>9}  {'D':>9}  excitation",
+    ]
+    lines += [
+        f"{r['speed_kmh']:9.2f}  {r['mode']:4d}  {r['frequency_hz']:9.2f}  {r['damping_factor']:9.3g}  "
+        f"{r['excitation']}"
+        for r in rows
+    ]
+    return "\n".join(lines)

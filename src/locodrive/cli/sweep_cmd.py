@@ -1,0 +1,151 @@
+"""``locodrive sweep``: damped modes and gear forces over a grid of operating and model parameters."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from ..errors import ModelError
+from ..studies.sweep import Axis, sweep, write_netcdf
+from .common import add_model_options, load
+from .study_options import (
+    add_execution_options,
+    add_output_options,
+    check_workers,
+    csv_text,
+    finish_store,
+    parse_values,
+    store_for,
+)
+
+#: Printed as one row per point up to this many points; beyond, a summary.
+_TABLE_ROWS = 200
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the command to the parser."""
+    p = sub.add_parser("sweep", help="damped modes and gear forces over a grid (xarray/NetCDF)")
+    add_model_options(p)
+    p.add_argument("--s0", metavar="VALUES", help="creepages, e.g. '0.001,0.01' or '1e-4:0.1:50:log'")
+    p.add_argument("--speed", metavar="VALUES", help="speeds [km/h], e.g. '20:220:11'")
+    p.add_argument("--wheel-load", metavar="VALUES", help="wheel loads [N]")
+    p.add_argument("--rail", nargs="+", choices=("dry", "wet", "model"), help="rail conditions")
+    p.add_argument("--wheel-radius", metavar="VALUES", help="wheel radii [m] (new 0.625, worn 0.585)")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="PATH=VALUES",
+        help="model parameter axis, e.g. 'disc_clutch.stiffness=5e4,9.2e4,2e5' (SI, repeatable)",
+    )
+    p.add_argument("--limit-hz", type=float, default=3000.0, metavar="HZ", help="report modes below (3000)")
+    add_execution_options(p)
+    add_output_options(p, "write maps of the largest real part and the gear force into DIR")
+    p.set_defaults(run=run)
+
+
+def axes_from(args: argparse.Namespace) -> list[Axis]:
+    """Grid axes from the options, in the order s0, speed, wheel load, rail, radius, parameters."""
+    axes = []
+    specs = (
+        ("creepage", args.s0, "dimensionless", ""),
+        ("speed", args.speed, "speed", "km/h"),
+        ("wheel_load", args.wheel_load, "force", "N"),
+        ("wheel_radius", args.wheel_radius, "length", "m"),
+    )
+    option = {
+        "creepage": "--s0",
+        "speed": "--speed",
+        "wheel_load": "--wheel-load",
+        "wheel_radius": "--wheel-radius",
+    }
+    for name, text, dimension, unit in specs:
+        if text is not None:
+            axes.append(Axis(name, parse_values(text, option[name], dimension, unit)))
+    if args.rail:
+        axes.append(Axis("rail", tuple(dict.fromkeys(args.rail))))
+    for spec in args.param:
+        path, sep, values = spec.partition("=")
+        if not sep or not path.strip():
+            raise ModelError("--param", spec, "PATH=VALUES, e.g. disc_clutch.stiffness=5e4,9.2e4")
+        axes.append(Axis(path.strip(), parse_values(values, "--param")))
+    if not axes:
+        raise ModelError(
+            "sweep", "no axis", "at least one of --s0, --speed, --wheel-load, --rail, --wheel-radius, --param"
+        )
+    return axes
+
+
+def point_rows(ds) -> list[dict]:
+    """One record per grid point: axis values, stability, gear-force amplitudes."""
+    grid = [d for d in ds["max_real_part_hz"].dims]
+    stacked = ds.stack(point=grid)
+    rows = []
+    amps = stacked["gear_force_amplitude_n"].transpose("point", "harmonic").values
+    damping = stacked["damping_factor"].transpose("point", "mode").values
+    for i in range(stacked.sizes["point"]):
+        row = {}
+        for d in grid:
+            value = stacked[d].values[i]
+            row[d] = value * 3.6 if d == "speed" else (str(value) if d == "rail" else float(value))
+        row = {("speed_kmh" if k == "speed" else k): v for k, v in row.items()}
+        row["max_real_part_hz"] = float(stacked["max_real_part_hz"].values[i])
+        row["unstable_mode"] = int(stacked["unstable_mode"].values[i])
+        row["min_damping_factor"] = float(np.min(damping[i][1:])) if damping.shape[1] > 1 else 0.0
+        for k, f in enumerate(ds["harmonic_hz"].values):
+            row[f"gear_force_{f:g}_hz_n"] = float(amps[i, k])
+        rows.append(row)
+    return rows
+
+
+def render_table(ds, rows: list[dict]) -> str:
+    """Header and one line per point (or a summary for large grids)."""
+    dims = ", ".join(f"{d} {n}" for d, n in ds.sizes.items())
+    lines = [f"{ds.attrs['model_name']}: sweep over {dims}", f"model sha256 {ds.attrs['model_sha256'][:16]}"]
+    if len(rows) > _TABLE_ROWS:
+        worst = max(rows, key=lambda r: r["max_real_part_hz"])
+        lines.append(
+            f"{len(rows)} points; largest real part {worst['max_real_part_hz']:.4g} Hz at "
+            + ", ".join(f"{k} = {v}" for k, v in worst.items() if k not in ("max_real_part_hz",))
+        )
+        return "\n".join(lines)
+    keys = list(rows[0])
+    lines.append("  ".join(f"{k:>14}" for k in keys))
+    for r in rows:
+        lines.append("  ".join(f"{v:>14.6g}" if isinstance(v, float) else f"{v!s:>14}" for v in r.values()))
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> str:
+    """Run the command and return its output."""
+    check_workers(args)
+    model = load(args)
+    axes = axes_from(args)
+    store = store_for(args)
+    ds = sweep(
+        model,
+        axes,
+        limit_hz=args.limit_hz,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        store=store,
+        progress=not args.no_progress,
+    )
+    if args.netcdf:
+        write_netcdf(ds, args.netcdf)
+        finish_store(store)
+    if args.plot:
+        from ..plots.save import save_figure
+        from ..plots.studies import plot_sweep_map
+
+        save_figure(plot_sweep_map(ds, "max_real_part_hz"), args.plot, "sweep_max_real_part")
+        save_figure(plot_sweep_map(ds, "gear_force_amplitude_n"), args.plot, "sweep_gear_force")
+    rows = point_rows(ds)
+    if args.format == "json":
+        attrs = {k: v for k, v in ds.attrs.items() if k != "model_file"}
+        return json.dumps({"model": model.name, "attrs": attrs, "points": rows}, indent=1)
+    if args.format == "csv":
+        return csv_text(rows)
+    return render_table(ds, rows)

@@ -1,0 +1,15 @@
+"""``locodrive report``: the drive's complete dynamic assessment as one document (issue 6).
+
+- :mod:`.document`: the report as data (sections, tables, figures, data files).
+- :mod:`.sections`: the content, section by section.
+- :mod:`.build`: run the analyses and assemble the report.
+- :mod:`.html`: self-contained HTML; :mod:`locodrive.plots.pdf`: the same content as PDF.
+- :mod:`.write`: atomic output folder.
+"""
+
+from .build import build_report
+from .document import Figure, Report, Section, Table
+from .html import render_html
+from .write import write_report
+
+__all__ = ["Figure", "Report", "Section", "Table", "build_report", "render_html", "write_report"]

@@ -1,0 +1,50 @@
+"""The report as data: sections of paragraphs, tables and figures, plus the data files behind them.
+
+Built by :mod:`.sections`, rendered to HTML by :mod:`.html` and to PDF by :mod:`locodrive.plots.pdf`, and
+written atomically by :mod:`.write`.  Keeping the content independent of the output format is what makes
+HTML and PDF carry the same numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True, slots=True)
+class Table:
+    """A table: caption, column headings and rows of already formatted cells."""
+
+    caption: str
+    columns: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    data_file: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Figure:
+    """A figure: file stem, caption, PNG bytes and SVG text."""
+
+    name: str
+    caption: str
+    png: bytes
+    svg: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Section:
+    """A numbered section of the report."""
+
+    title: str
+    paragraphs: tuple[str, ...] = ()
+    tables: tuple[Table, ...] = ()
+    figures: tuple[Figure, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class Report:
+    """The whole assessment.  ``data_files`` maps file names (``modes.csv``) to their text."""
+
+    title: str
+    subtitle: str
+    sections: tuple[Section, ...]
+    data_files: dict[str, str] = field(default_factory=dict)

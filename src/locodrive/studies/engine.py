@@ -1,0 +1,325 @@
+"""Running many study points: chunks, local processes or a Dask cluster, progress bar, resumable store.
+
+What it does.  A study is a list of :class:`StudyPoint` (model parameter replacements plus operating
+conditions).  :func:`run_points` cuts it into chunks whose size depends only on the number of points, never
+on the executor, evaluates every chunk with :func:`evaluate_chunk` (reduced model of
+:mod:`locodrive.studies.reduced`, one BLAS thread) and returns flat arrays, one row per point.  Chunks run
+
+- in this process (``workers=1``),
+- on the local cores in a :class:`concurrent.futures.ProcessPoolExecutor` (default), or
+- on an existing Dask distributed cluster (``scheduler="tcp://host:8786"`` or a ``distributed.Client``).
+
+The arithmetic of a chunk is the same wherever it runs, so the results are identical (bit for bit).
+
+Resume.  With ``store=DIR`` every finished chunk is saved atomically as ``DIR/chunk-NNNNN.npz`` next to a
+``key.txt`` that hashes the model, the points, the settings, the chunk size and the locodrive version.  A
+rerun with the same key loads the finished chunks instead of computing them; a different key clears the
+store.  The caller removes the store after writing the final result.
+
+Used by :mod:`locodrive.studies.sweep`, :mod:`~locodrive.studies.stability` and
+:mod:`~locodrive.studies.montecarlo`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import multiprocessing
+import os
+import pickle
+import shutil
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+from tqdm import tqdm
+
+from .. import __version__
+from ..drive.model import DriveModel, OperatingPoint
+from ..errors import ModelError
+from ..export.atomic import atomic_write
+from .conditions import operating_model
+from .paths import with_values
+from .reduced import LIMIT_HZ, ReducedDrive, evaluate, reduced_drive
+
+#: Largest chunk [points]; chunks are about 1/32 of the study so the progress bar moves.
+MAX_CHUNK = 200
+
+
+@dataclass(frozen=True, slots=True)
+class StudyPoint:
+    """One point of a study: model parameter replacements and operating conditions (SI).
+
+    Attributes
+    ----------
+    changes : tuple of (str, float)
+        ``(dotted path, value)`` replacements of model parameters (:mod:`locodrive.studies.paths`).
+    creepage : float
+        s0 [-].
+    speed : float
+        v [m/s].
+    wheel_load : float
+        N0 [N].
+    rail : str
+        ``"model"``, ``"dry"`` or ``"wet"``.
+    wheel_radius : float or None
+        r [m]; None keeps the model's.
+    """
+
+    changes: tuple[tuple[str, float], ...]
+    creepage: float
+    speed: float
+    wheel_load: float
+    rail: str = "model"
+    wheel_radius: float | None = None
+
+    @property
+    def operating_point(self) -> OperatingPoint:
+        """The (s0, v, N0) part."""
+        return OperatingPoint(creepage=self.creepage, speed=self.speed, wheel_load=self.wheel_load)
+
+
+@dataclass(frozen=True, slots=True)
+class Settings:
+    """Settings of the reduced model shared by all points of a study.
+
+    Attributes
+    ----------
+    report : int
+        Number of reported modes (fixed across model variants).
+    limit_hz : float
+        Report limit of damped frequencies [Hz].
+    basis_hz : float or None
+        Basis cutoff [Hz] (default 1.05 ``limit_hz``).
+    """
+
+    report: int
+    limit_hz: float = LIMIT_HZ
+    basis_hz: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ChunkTask:
+    """A chunk of points to evaluate: what a worker receives."""
+
+    model: DriveModel
+    points: tuple[StudyPoint, ...]
+    settings: Settings
+
+
+def default_settings(
+    model: DriveModel, limit_hz: float = LIMIT_HZ, basis_hz: float | None = None
+) -> Settings:
+    """Settings with the number of reported modes taken from the nominal model."""
+    reduced = reduced_drive(model, limit_hz=limit_hz, basis_hz=basis_hz)
+    return Settings(report=reduced.report, limit_hz=limit_hz, basis_hz=basis_hz)
+
+
+def _point_record(reduced: ReducedDrive, model: DriveModel, point: StudyPoint) -> dict[str, Any]:
+    result = evaluate(reduced, model, point.operating_point)
+    state = result.state
+    return {
+        "eigenvalue": result.eigenvalues,
+        "mac": result.mac,
+        "f_conservative_hz": result.f_conservative_hz,
+        "gear_force": result.gear_force,
+        "max_real_part_hz": result.max_real_part_hz,
+        "unstable_mode": result.unstable_mode,
+        "rotor_speed_rad_s": state.rotor_speed,
+        "adhesion_coefficient": state.adhesion_coefficient,
+        "adhesion_damping_n_m_s_per_rad": state.adhesion_damping,
+        "nominal_torque_n_m": result.nominal_torque,
+    }
+
+
+def _stack(records: list[dict[str, Any]]) -> dict[str, np.ndarray]:
+    return {key: np.array([r[key] for r in records]) for key in records[0]}
+
+
+def evaluate_chunk(task: ChunkTask) -> dict[str, np.ndarray]:
+    """Evaluate the points of a chunk; one reduced basis per distinct set of model changes.
+
+    Parameters
+    ----------
+    task : ChunkTask
+
+    Returns
+    -------
+    dict of str to ndarray
+        One row per point: ``eigenvalue`` (report,) complex [rad/s], ``mac``, ``f_conservative_hz``,
+        ``gear_force`` (K,) complex [N], ``max_real_part_hz``, ``unstable_mode``, ``rotor_speed_rad_s``,
+        ``adhesion_coefficient``, ``adhesion_damping_n_m_s_per_rad``, ``nominal_torque_n_m``.
+    """
+    s = task.settings
+    reduced: dict[tuple, tuple[DriveModel, ReducedDrive]] = {}
+    conditions: dict[tuple, DriveModel] = {}
+    records = []
+    with threadpool_limits(limits=1):
+        for point in task.points:
+            if point.changes not in reduced:
+                variant = with_values(task.model, point.changes)
+                built = reduced_drive(variant, limit_hz=s.limit_hz, basis_hz=s.basis_hz, report=s.report)
+                reduced[point.changes] = (variant, built)
+            variant, built = reduced[point.changes]
+            key = (point.changes, point.rail, point.wheel_radius)
+            if key not in conditions:
+                conditions[key] = operating_model(variant, point.rail, point.wheel_radius)
+            records.append(_point_record(built, conditions[key], point))
+    return _stack(records)
+
+
+def chunk_size_for(count: int) -> int:
+    """Chunk size for a study of ``count`` points: about 1/32 of it, at most :data:`MAX_CHUNK`."""
+    return max(1, min(MAX_CHUNK, math.ceil(count / 32)))
+
+
+def study_key(model: DriveModel, points: Sequence[StudyPoint], settings: Settings, chunk: int) -> str:
+    """SHA-256 identifying a study's model, points, settings, chunking and locodrive version."""
+    digest = hashlib.sha256()
+    for part in (pickle.dumps(model), repr(tuple(points)), repr(settings), str(chunk), __version__):
+        digest.update(part if isinstance(part, bytes) else part.encode("utf-8"))
+    return digest.hexdigest()
+
+
+def _open_store(store: Path, key: str) -> None:
+    key_file = store / "key.txt"
+    if store.exists() and (not key_file.exists() or key_file.read_text().strip() != key):
+        shutil.rmtree(store)
+    if not store.exists():
+        store.mkdir(parents=True)
+        with atomic_write(key_file, "w") as handle:
+            handle.write(key + "\n")
+
+
+def _chunk_path(store: Path, index: int) -> Path:
+    return store / f"chunk-{index:05d}.npz"
+
+
+def _save_chunk(store: Path, index: int, arrays: dict[str, np.ndarray]) -> None:
+    with atomic_write(_chunk_path(store, index)) as handle:
+        np.savez(handle, **arrays)
+
+
+def _load_chunk(store: Path, index: int) -> dict[str, np.ndarray] | None:
+    path = _chunk_path(store, index)
+    if not path.exists():
+        return None
+    with np.load(path) as data:
+        return {k: data[k] for k in data.files}
+
+
+def _local_results(
+    tasks: dict[int, ChunkTask], workers: int | None
+) -> Iterator[tuple[int, dict[str, np.ndarray]]]:
+    if workers == 1 or len(tasks) == 1:
+        for index, task in tasks.items():
+            yield index, evaluate_chunk(task)
+        return
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers or os.cpu_count(), mp_context=context) as pool:
+        futures = {pool.submit(evaluate_chunk, task): index for index, task in tasks.items()}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+
+
+def _client(scheduler: Any):
+    try:
+        from distributed import Client
+    except ImportError:  # pragma: no cover - depends on the installation
+        raise ModelError(
+            "--scheduler", scheduler, "dask distributed installed (pip install 'locodrive[cluster]')"
+        ) from None
+    if isinstance(scheduler, Client):
+        return scheduler, False
+    try:
+        return Client(scheduler, timeout="10s"), True
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ModelError(
+            "--scheduler", scheduler, f"the address of a running Dask scheduler ({exc})"
+        ) from None
+
+
+def _dask_results(tasks: dict[int, ChunkTask], scheduler: Any) -> Iterator[tuple[int, dict[str, np.ndarray]]]:
+    from distributed import as_completed as dask_completed
+
+    client, owned = _client(scheduler)
+    try:
+        futures = {client.submit(evaluate_chunk, task, pure=False): index for index, task in tasks.items()}
+        for future in dask_completed(futures):
+            yield futures[future], future.result()
+    finally:
+        if owned:
+            client.close()
+
+
+def run_points(
+    model: DriveModel,
+    points: Sequence[StudyPoint],
+    settings: Settings,
+    *,
+    scheduler: Any = None,
+    workers: int | None = None,
+    store: str | Path | None = None,
+    progress: bool = True,
+    on_chunk: Callable[[int], None] | None = None,
+) -> dict[str, np.ndarray]:
+    """Evaluate all points, in parallel, resumably; one row per point in the order given.
+
+    Parameters
+    ----------
+    model : DriveModel
+        The nominal model (points carry their parameter replacements).
+    points : sequence of StudyPoint
+    settings : Settings
+    scheduler : str or distributed.Client, optional
+        Run on this Dask cluster instead of local processes.
+    workers : int, optional
+        Local worker processes (default: all cores; 1 runs in this process).
+    store : str or Path, optional
+        Folder for finished chunks (resume); created as needed.
+    progress : bool
+        Show a progress bar on a terminal (stderr).
+    on_chunk : callable, optional
+        Called with the index of each chunk as it finishes (used by tests).
+
+    Returns
+    -------
+    dict of str to ndarray
+        See :func:`evaluate_chunk`.
+
+    Raises
+    ------
+    ModelError
+        If there are no points or the scheduler cannot be reached.
+    """
+    if not points:
+        raise ModelError("points", 0, "at least one study point")
+    if workers is not None and workers < 1:
+        raise ModelError("--workers", workers, "a number of worker processes >= 1")
+    size = chunk_size_for(len(points))
+    chunks = [tuple(points[i : i + size]) for i in range(0, len(points), size)]
+    results: dict[int, dict[str, np.ndarray]] = {}
+    folder = None if store is None else Path(store)
+    if folder is not None:
+        _open_store(folder, study_key(model, points, settings, size))
+        for index in range(len(chunks)):
+            loaded = _load_chunk(folder, index)
+            if loaded is not None:
+                results[index] = loaded
+    todo = {i: ChunkTask(model, c, settings) for i, c in enumerate(chunks) if i not in results}
+    bar = tqdm(total=len(points), unit="pt", disable=None if progress else True, desc="locodrive")
+    bar.update(sum(len(chunks[i]) for i in results))
+    source = _dask_results(todo, scheduler) if scheduler is not None else _local_results(todo, workers)
+    with bar:
+        for index, arrays in source:
+            if folder is not None:
+                _save_chunk(folder, index, arrays)
+            results[index] = arrays
+            bar.update(len(chunks[index]))
+            if on_chunk is not None:
+                on_chunk(index)
+    return {key: np.concatenate([results[i][key] for i in range(len(chunks))]) for key in results[0]}

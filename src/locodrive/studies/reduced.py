@@ -1,0 +1,457 @@
+"""Fast evaluation of the drive at many operating points on a reduced modal basis.
+
+What it does.  M, K and G of the drive do not depend on the operating point; only the spin speed
+``omega_0 = i (1 + s0) v / r`` and the adhesion damping ``b(s0, v)`` of the two wheels change, and the
+damping is affine in b: ``B = B_0 + b B_w`` (B_0: motor characteristic and structural dampers, B_w: a unit
+damper on each wheel).  :func:`reduced_drive` therefore solves the conservative model (17) once
+(``scipy.linalg.eigh``), keeps the mass-normalized modes below ``basis_hz`` (default 1.05 x 3 kHz) and
+projects G, B_0, B_w, the air-gap torque vector and the mesh deformation row on them once.  Per operating
+point :func:`reduced_modes` forms ``C = omega_0 G_r + B_0r + b B_wr`` (m x m), solves the balanced
+first-order form of size 2m with ``scipy.linalg.eig`` (the same form as
+:func:`locodrive.analysis.eigen.damped_modes`, only truncated) and pairs the roots with the conservative
+modes by shape (MAC in modal coordinates, optimal assignment, as :func:`locodrive.analysis.modal_analysis`).
+:func:`gear_force` solves ``(Lambda - omega^2 I + i omega C) y = Phi_r^T f`` for each harmonic
+(``scipy.linalg.solve``, m x m) and adds the truncated modes as uncoupled single-degree-of-freedom terms
+with their own diagonal damping (the dynamic residual; their static part alone would do as well).
+
+Error bound (checked, not assumed).  The basis modes are exact modes of (17); the only approximation is
+the velocity coupling (gyroscopic and damping) to the truncated modes.  On the 109E (58 basis modes
+below 3150 Hz of 127) over s0 in [1e-4, 0.2], v in [5, 220] km/h, dry and wet rail, the damped roots with
+|Im lambda| / 2 pi below 3 kHz agree with the full model within 1e-5 relative (requirement 1e-3, which
+holds even with only the 55 modes below 3 kHz: 7e-5) and the gear-force amplitudes of the five harmonics
+within 1e-5 relative of :func:`locodrive.analysis.response.harmonic_response` (direct solve).
+:func:`locodrive.studies.check.reduction_error` measures both at any sample points; ``tests/studies``
+checks them.
+
+Per point the work is one eig of size 2m (about 6 ms for m = 58 with one BLAS thread) and five m x m
+solves, against 2 x 127 for the full model (about 60 ms with pairing and energy shares).
+
+Where the data come from: the drive model (:func:`locodrive.drive.system.drive_structure`, the motor and
+adhesion components of :mod:`locodrive.drive.build`, the air-gap torque of
+:func:`locodrive.analysis.response.air_gap_torque_vector`).  Used by :mod:`locodrive.studies.sweep`,
+:mod:`~locodrive.studies.campbell`, :mod:`~locodrive.studies.stability` and
+:mod:`~locodrive.studies.montecarlo`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import NDArray
+from scipy.optimize import linear_sum_assignment
+
+from ..analysis.eigen import REAL_ROOT_TOLERANCE, conservative_modes, snap_zero_roots
+from ..component import Array
+from ..drive.build import MESH, adhesion_components, air_gap_twists, motor_components
+from ..drive.model import DriveModel, OperatingPoint
+from ..drive.operating import OperatingState, operating_state
+from ..drive.system import DriveStructure, drive_structure
+from ..errors import AnalysisError, ModelError
+from ..system import linear_system
+from .conditions import nominal_torque_value
+
+Complex = NDArray[np.complex128]
+
+#: Damped frequencies are reported (and the error bound checked) below this frequency [Hz].
+LIMIT_HZ = 3000.0
+#: Default basis cutoff relative to the report limit.
+BASIS_FACTOR = 1.05
+#: Weight of the frequency distance in the pairing cost (as in :mod:`locodrive.analysis.modal`).
+_FREQUENCY_WEIGHT = 1e-2
+
+
+@dataclass(frozen=True, slots=True)
+class ReducedDrive:
+    """The drive in its conservative modal coordinates; operating-point independent.
+
+    All n modes are kept in the projected matrices; the eigen-solution uses the first ``size`` of them, the
+    forced response the first ``force_size`` coupled and the rest as a diagonal Schur-complement correction.
+
+    Attributes
+    ----------
+    model : DriveModel
+        The model the basis was built from (its creep law and wheel radius are not used here).
+    frequencies_hz : ndarray (n,)
+        Conservative natural frequencies [Hz], ascending.
+    omega2 : ndarray (n,)
+        Their squared angular frequencies [rad^2/s^2].
+    gyroscopic, damping, wheels : ndarray (n, n)
+        ``Phi^T G Phi`` (per unit spin speed), ``Phi^T B_0 Phi``, ``Phi^T B_w Phi`` (per unit b).
+    torque, mesh : ndarray (n,)
+        Modal force of a unit air-gap torque ``Phi^T e`` and mesh deformation ``delta^T Phi``.
+    mesh_spring, mesh_dashpot : float
+        k_G [N/m] and the mesh damping [N s/m].
+    size : int
+        Modes in the eigen-solution (basis cutoff ``basis_hz``).
+    force_size : int
+        Modes coupled exactly in the forced response (cutoff ``force_hz``).
+    report : int
+        Number of modes reported (conservative frequency below ``limit_hz`` in the nominal model).
+    limit_hz : float
+        Report limit [Hz].
+    """
+
+    model: DriveModel
+    frequencies_hz: Array
+    omega2: Array
+    gyroscopic: Array
+    damping: Array
+    wheels: Array
+    torque: Array
+    mesh: Array
+    mesh_spring: float
+    mesh_dashpot: float
+    size: int
+    force_size: int
+    report: int
+    limit_hz: float
+
+    @property
+    def scale(self) -> Array:
+        """Balancing ``S = max(omega_i, 1 rad/s)`` of the state ``(S eta, eta')`` over the basis modes."""
+        return np.maximum(np.sqrt(self.omega2[: self.size]), 1.0)
+
+
+@dataclass(frozen=True, slots=True)
+class ReducedModes:
+    """Damped roots of the reduced model at one operating point.
+
+    Attributes
+    ----------
+    eigenvalues : ndarray (k,) complex
+        Roots lambda [rad/s] with Im >= 0 (complex pairs once, every real root), by |lambda|.
+    shapes : ndarray (m, k) complex
+        Their displacement shapes in modal coordinates, unit 2-norm (mass-normalized in physical terms).
+    paired : ndarray (m,) int
+        Root index paired with each basis mode (by shape).
+    mac : ndarray (m,)
+        MAC between each basis mode and its paired root [-].
+    """
+
+    eigenvalues: Complex
+    shapes: Complex
+    paired: NDArray[np.int_]
+    mac: Array
+
+    @property
+    def mode_eigenvalues(self) -> Complex:
+        """The paired root of each basis mode (m,) [rad/s]."""
+        return self.eigenvalues[self.paired]
+
+    def max_real_part(self) -> tuple[float, int]:
+        """Largest real part over all roots except the rigid-body root 0 [rad/s], and its mode (1-based).
+
+        The mode is the basis mode paired with that root or, for the second real root of an overdamped
+        mode, the basis mode whose shape it resembles most.
+        """
+        lam = self.eigenvalues
+        candidates = np.flatnonzero(lam != 0.0)
+        if candidates.size == 0:
+            return -np.inf, 0
+        root = int(candidates[np.argmax(lam.real[candidates])])
+        owners = np.flatnonzero(self.paired == root)
+        mode = int(owners[0]) if owners.size else int(np.argmax(np.abs(self.shapes[:, root])))
+        return float(lam.real[root]), mode + 1
+
+
+@dataclass(frozen=True, slots=True)
+class ReducedPoint:
+    """Everything a study records at one operating point (reported modes only).
+
+    Attributes
+    ----------
+    eigenvalues : ndarray (report,) complex
+        Damped root paired with each reported mode [rad/s].
+    mac : ndarray (report,)
+        Pairing MAC [-].
+    f_conservative_hz : ndarray (report,)
+        Conservative frequencies [Hz].
+    gear_force : ndarray (K,) complex
+        Gear-mesh force amplitude per harmonic [N].
+    max_real_part_hz : float
+        Largest alpha over all roots except the rigid-body root 0 [Hz]; > 0 is unstable.
+    unstable_mode : int
+        Mode (1-based) owning that root.
+    state : OperatingState
+        Speeds, adhesion values and torques at the point.
+    nominal_torque : float
+        M0 [N m].
+    """
+
+    eigenvalues: Complex
+    mac: Array
+    f_conservative_hz: Array
+    gear_force: Complex
+    max_real_part_hz: float
+    unstable_mode: int
+    state: OperatingState
+    nominal_torque: float
+
+
+def _unit_damping(structure: DriveStructure, b: float, motor: bool) -> Array:
+    """Damping matrix of the motor (``motor=True``, plus structural dampers) or of adhesion b per wheel."""
+    model, layout = structure.model, structure.layout
+    parts = motor_components(model, layout) if motor else adhesion_components(layout, b)
+    components = (structure.components if motor else ()) + tuple(parts)
+    return linear_system(components, structure.dofs).damping
+
+
+def report_count(frequencies_hz: Array, limit_hz: float = LIMIT_HZ) -> int:
+    """Number of conservative modes below ``limit_hz`` (the rigid-body mode included)."""
+    return int(np.count_nonzero(np.asarray(frequencies_hz) < limit_hz))
+
+
+def reduced_drive(
+    model: DriveModel | DriveStructure,
+    limit_hz: float = LIMIT_HZ,
+    basis_hz: float | None = None,
+    report: int | None = None,
+    force_hz: float | None = None,
+) -> ReducedDrive:
+    """Build the modal model of a drive for fast evaluation (once per M and K; any operating point).
+
+    Parameters
+    ----------
+    model : DriveModel or DriveStructure
+        The drive.
+    limit_hz : float
+        Report limit [Hz]: modes below it are reported and meet the error bound.
+    basis_hz : float, optional
+        Cutoff of the eigen-solution's basis [Hz], default ``1.05 limit_hz``; at least ``report + 3``
+        modes are kept.
+    report : int, optional
+        Number of reported modes (default: those below ``limit_hz``); fixed across model variants.
+    force_hz : float, optional
+        Cutoff of the modes coupled exactly in the forced response [Hz], default twice the highest
+        harmonic (at least ``basis_hz``).
+
+    Returns
+    -------
+    ReducedDrive
+
+    Raises
+    ------
+    ModelError
+        If the limits are not positive or the basis cutoff lies below the report limit.
+    """
+    if not limit_hz > 0:
+        raise ModelError("limit_hz", limit_hz, "a report limit > 0 Hz")
+    basis_hz = BASIS_FACTOR * limit_hz if basis_hz is None else basis_hz
+    if not basis_hz >= limit_hz:
+        raise ModelError("basis_hz", basis_hz, f"a basis cutoff >= the report limit {limit_hz:g} Hz")
+    structure = model if isinstance(model, DriveStructure) else drive_structure(model)
+    harmonics = structure.model.excitation.frequencies_hz
+    force_hz = max(2.0 * max(harmonics, default=0.0), basis_hz) if force_hz is None else force_hz
+    base = linear_system(structure.components, structure.dofs)
+    cons = conservative_modes(base)
+    f, n = cons.frequencies_hz, base.size
+    report = report_count(f, limit_hz) if report is None else report
+    size = min(max(report_count(f, basis_hz), report + 3), n)
+    phi = cons.shapes
+    b0, bw = _unit_damping(structure, 0.0, True), _unit_damping(structure, 1.0, False)
+    mesh_comp = base.component(MESH)
+    return ReducedDrive(
+        model=structure.model,
+        frequencies_hz=f,
+        omega2=np.maximum(cons.eigenvalues, 0.0),
+        gyroscopic=phi.T @ base.gyroscopic @ phi,
+        damping=phi.T @ b0 @ phi,
+        wheels=phi.T @ bw @ phi,
+        torque=phi.T @ _torque_vector(structure),
+        mesh=phi.T @ base.deformation_vector(MESH)[0],
+        mesh_spring=float(mesh_comp.spring[0, 0]),  # type: ignore[index]
+        mesh_dashpot=0.0 if mesh_comp.dashpot is None else float(mesh_comp.dashpot[0, 0]),
+        size=size,
+        force_size=max(min(report_count(f, force_hz), n), size),
+        report=report,
+        limit_hz=float(limit_hz),
+    )
+
+
+def _torque_vector(structure: DriveStructure) -> Array:
+    """Generalized force of a unit air-gap torque (as ``analysis.response.air_gap_torque_vector``)."""
+    twists = air_gap_twists(structure.model, structure.layout)
+    vector = np.zeros(len(structure.dofs))
+    for twist in twists:
+        vector[list(twist.dofs)] += twist.matrix[0] / len(twists)
+    return vector
+
+
+def velocity_matrix(
+    reduced: ReducedDrive, rotor_speed: float, adhesion_damping: float, size: int | None = None
+) -> Array:
+    """``C = omega_0 G_r + B_0r + b B_wr`` over the first ``size`` modes (default: all)."""
+    s = slice(0, reduced.omega2.size if size is None else size)
+    return (
+        rotor_speed * reduced.gyroscopic[s, s]
+        + reduced.damping[s, s]
+        + adhesion_damping * reduced.wheels[s, s]
+    )
+
+
+def pair_by_shape(shapes: Complex, eigenvalues: Complex, omega: Array) -> tuple[NDArray[np.int_], Array]:
+    """Pair basis modes with roots: maximal MAC in modal coordinates, optimal assignment.
+
+    Parameters
+    ----------
+    shapes : ndarray (m, k) complex
+        Root shapes in modal coordinates, unit 2-norm columns.
+    eigenvalues : ndarray (k,) complex
+        Roots [rad/s].
+    omega : ndarray (m,)
+        Conservative angular frequencies [rad/s].
+
+    Returns
+    -------
+    paired : ndarray (m,) int
+    mac : ndarray (m,)
+    """
+    mac = np.abs(shapes) ** 2
+    w_c, w_d = omega[:, None], np.abs(eigenvalues)[None, :]
+    cost = 1.0 - mac + _FREQUENCY_WEIGHT * np.abs(w_d - w_c) / (w_c + w_d + 2.0 * np.pi)
+    rows, cols = linear_sum_assignment(cost)
+    paired = np.zeros(omega.size, dtype=int)
+    paired[rows] = cols
+    return paired, mac[np.arange(omega.size), paired]
+
+
+def _eig_displacements(a: Array, m: int) -> tuple[Complex, Complex]:
+    """All eigenvalues of the real matrix ``a`` (2m x 2m) and the first m rows of its right eigenvectors.
+
+    LAPACK ``dgeev`` through :mod:`scipy.linalg.lapack` (what :func:`scipy.linalg.eig` calls), building the
+    complex vectors of conjugate pairs only for the displacement rows.
+    """
+    wr, wi, _, vr, info = sla.lapack.dgeev(a, compute_vl=0, compute_vr=1, overwrite_a=1)
+    if info != 0:
+        raise AnalysisError(f"the eigenvalue iteration did not converge (LAPACK dgeev info = {info})")
+    top = vr[:m]
+    vectors = top.astype(complex)
+    pos, neg = np.flatnonzero(wi > 0), np.flatnonzero(wi < 0)
+    vectors[:, pos] = top[:, pos] + 1j * top[:, pos + 1]
+    vectors[:, neg] = top[:, neg - 1] - 1j * top[:, neg]
+    return wr + 1j * wi, vectors
+
+
+def reduced_modes(reduced: ReducedDrive, rotor_speed: float, adhesion_damping: float) -> ReducedModes:
+    """Damped roots and shapes of the reduced model at spin speed omega_0 [rad/s] and adhesion b [N m s/rad].
+
+    Parameters
+    ----------
+    reduced : ReducedDrive
+    rotor_speed : float
+        omega_0 [rad/s].
+    adhesion_damping : float
+        b per wheel [N m s/rad] (negative beyond the adhesion maximum).
+
+    Returns
+    -------
+    ReducedModes
+    """
+    m, scale = reduced.size, reduced.scale
+    w2 = reduced.omega2[:m]
+    a = np.zeros((2 * m, 2 * m))
+    a[:m, m:] = np.diag(scale)
+    a[m:, :m] = -np.diag(w2 / scale)
+    a[m:, m:] = -velocity_matrix(reduced, rotor_speed, adhesion_damping, m)
+    lam, shapes = _eig_displacements(a, m)
+    lam = snap_zero_roots(lam)
+    real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
+    keep = real | (lam.imag > 0)
+    lam = np.where(real, lam.real + 0j, lam)[keep]
+    shapes = shapes[:, keep] / scale[:, None]
+    shapes /= np.linalg.norm(shapes, axis=0)
+    order = np.argsort(np.abs(lam), kind="stable")
+    lam, shapes = lam[order], shapes[:, order]
+    paired, mac = pair_by_shape(shapes, lam, np.sqrt(w2))
+    return ReducedModes(eigenvalues=lam, shapes=shapes, paired=paired, mac=mac)
+
+
+def gear_force(
+    reduced: ReducedDrive, rotor_speed: float, adhesion_damping: float, nominal_torque: float
+) -> Complex:
+    """Gear-mesh force amplitudes [N] of the model's pulsation harmonics (eq. 22, 27).
+
+    The first ``force_size`` modes are coupled exactly; the higher modes t enter through the Schur
+    complement with their diagonal dynamic stiffness ``D_t = omega_t^2 - omega^2 + i omega C_tt``:
+    ``(Z_rr + omega^2 C_rt D_t^-1 C_tr) y_r = p_r - i omega C_rt D_t^-1 p_t``,
+    ``y_t = D_t^-1 (p_t - i omega C_tr y_r)``; one batched ``scipy.linalg.solve`` for all harmonics.
+
+    Parameters
+    ----------
+    reduced : ReducedDrive
+    rotor_speed : float
+        omega_0 [rad/s].
+    adhesion_damping : float
+        b per wheel [N m s/rad].
+    nominal_torque : float
+        M0 [N m] that the relative amplitudes of the harmonics scale.
+
+    Returns
+    -------
+    ndarray (K,) complex
+    """
+    exc = reduced.model.excitation
+    w = 2.0 * np.pi * np.asarray(exc.frequencies_hz, dtype=float)
+    eta = nominal_torque * np.asarray(exc.relative_amplitudes, dtype=float)
+    c = velocity_matrix(reduced, rotor_speed, adhesion_damping)
+    r, t = slice(0, reduced.force_size), slice(reduced.force_size, None)
+    w2, p = reduced.omega2, reduced.torque
+    d_t = w2[t][None, :] - (w * w)[:, None] + 1j * w[:, None] * np.diag(c)[t][None, :]
+    c_rt, c_tr = c[r, t], c[t, r]
+    z = np.empty((w.size, reduced.force_size, reduced.force_size), dtype=complex)
+    rhs = np.empty((w.size, reduced.force_size), dtype=complex)
+    for k, wk in enumerate(w):
+        inv_d = 1.0 / d_t[k]
+        schur = (c_rt * inv_d.real) @ c_tr + 1j * ((c_rt * inv_d.imag) @ c_tr)
+        z[k] = np.diag(w2[r] - wk * wk) + 1j * wk * c[r, r] + wk * wk * schur
+        rhs[k] = p[r] - 1j * wk * (c_rt @ (inv_d * p[t]))
+    y_r = np.array([_solve(z[k], rhs[k]) for k in range(w.size)])
+    y_t = (p[t][None, :] - 1j * w[:, None] * (y_r @ c_tr.T)) / d_t
+    d_n = y_r @ reduced.mesh[r] + y_t @ reduced.mesh[t]
+    return eta * (reduced.mesh_spring + 1j * w * reduced.mesh_dashpot) * d_n
+
+
+def _solve(z: Complex, rhs: Complex) -> Complex:
+    """``z^-1 rhs`` by LU with partial pivoting (LAPACK ``zgesv`` via :mod:`scipy.linalg.lapack`)."""
+    _, _, x, info = sla.lapack.zgesv(z, rhs)
+    if info > 0:
+        raise AnalysisError(
+            "a harmonic coincides with an undamped natural frequency (singular dynamic stiffness)"
+        )
+    return x
+
+
+def evaluate(reduced: ReducedDrive, model: DriveModel, point: OperatingPoint) -> ReducedPoint:
+    """Damped modes, stability margin and gear forces at one operating point.
+
+    Parameters
+    ----------
+    reduced : ReducedDrive
+        Basis of the model's M and K.
+    model : DriveModel
+        The model supplying the creep law, wheel radius and excitation (same M and K as ``reduced``; see
+        :func:`locodrive.studies.conditions.operating_model` for rail condition and wheel radius).
+    point : OperatingPoint
+        s0 [-], v [m/s], N0 [N].
+
+    Returns
+    -------
+    ReducedPoint
+    """
+    state = operating_state(model, point)
+    modes = reduced_modes(reduced, state.rotor_speed, state.adhesion_damping)
+    m0 = nominal_torque_value(model, state)
+    alpha, mode = modes.max_real_part()
+    n = reduced.report
+    return ReducedPoint(
+        eigenvalues=modes.mode_eigenvalues[:n],
+        mac=modes.mac[:n],
+        f_conservative_hz=reduced.frequencies_hz[:n],
+        gear_force=gear_force(reduced, state.rotor_speed, state.adhesion_damping, m0),
+        max_real_part_hz=alpha / (2.0 * np.pi),
+        unstable_mode=mode,
+        state=state,
+        nominal_torque=m0,
+    )

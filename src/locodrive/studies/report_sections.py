@@ -1,0 +1,86 @@
+"""Operating-range sections of the assessment report: Campbell diagram and stability map (issue 6).
+
+Kept small on purpose: a Campbell diagram at the model's creepage over 10-220 km/h and a stability map on
+a coarse s0 x v grid for dry and wet rail, both on the reduced model, in this process (no workers), so
+that the whole report stays well under 30 s.  The full studies are the ``campbell`` and ``stability``
+commands.  Used by :func:`locodrive.report.build.build_report` through ``locodrive report``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..drive.model import DriveModel
+from ..report.document import Section, Table
+from ..report.sections import csv_text, figure
+from .campbell import campbell_diagram
+from .stability import stability_map
+
+#: Speeds of the report's Campbell diagram [km/h].
+CAMPBELL_KMH = np.linspace(10.0, 220.0, 22)
+#: Grid of the report's stability map: creepages [-] and speeds [km/h].
+STABILITY_S0 = np.geomspace(5e-4, 0.2, 14)
+STABILITY_KMH = np.array([40.0, 100.0, 160.0, 200.0])
+
+
+def study_sections(model: DriveModel, data_files: dict[str, str]) -> list[Section]:
+    """The Campbell and stability sections of the report."""
+    campbell = campbell_diagram(model, CAMPBELL_KMH / 3.6, limit_hz=3000.0)
+    rows = tuple(
+        (
+            f"{3.6 * c.speed:.1f}",
+            str(c.mode),
+            c.excitation,
+            f"{c.frequency_hz:.1f}",
+            f"{c.damping_factor:.3g}",
+        )
+        for c in campbell.crossings
+    )
+    columns = ("speed [km/h]", "mode", "excitation", "f [Hz]", "D")
+    data_files["campbell_crossings.csv"] = csv_text(columns, list(rows))
+    campbell_section = Section(
+        "Campbell diagram over the operating range",
+        (
+            f"Damped natural frequencies at s0 = {campbell.creepage:g} over 10-220 km/h, modes tracked by "
+            "shape (MAC between neighbouring speeds), with the excitation lines and their crossings. The "
+            "full study with other excitation laws is `locodrive campbell`.",
+        ),
+        (
+            Table(
+                "Crossings of tracked modes with excitation lines",
+                columns,
+                rows[:60],
+                "campbell_crossings.csv",
+            ),
+        ),
+        (
+            figure(
+                campbell.plot(3000.0), "campbell", "Campbell diagram: damped natural frequencies over speed"
+            ),
+        ),
+    )
+    stability = stability_map(model, STABILITY_S0, STABILITY_KMH / 3.6, workers=1, progress=False)
+    rows = tuple(
+        (
+            b.rail,
+            f"{3.6 * b.speed:g}",
+            "stable" if np.isnan(b.creepage) else f"{b.creepage:.4g}",
+            str(b.mode) if b.mode else "-",
+            f"{b.adhesion_maximum_creepage:.4g}",
+            f"{b.adhesion_maximum:.3f}",
+        )
+        for b in stability.boundaries
+    )
+    columns = ("rail", "speed [km/h]", "unstable from s0", "mode", "s0 at adhesion maximum", "mu max")
+    data_files["stability_boundaries.csv"] = csv_text(columns, list(rows))
+    stability_section = Section(
+        "Stability map",
+        (
+            "Largest real part of the damped roots over creepage and speed for dry and wet rail; beyond the "
+            "adhesion maximum the slope of the creep law is negative and the linearized adhesion feeds the "
+            "torsional vibration (NOTES erratum 4). Full study: `locodrive stability`.",
+        ),
+        (Table("Stability boundaries", columns, rows, "stability_boundaries.csv"),),
+        (figure(stability.plot(), "stability_map", "Stability map over the adhesion curves"),),
+    )
+    return [campbell_section, stability_section]
