@@ -81,13 +81,18 @@ def _report(result: CalibrationResult) -> str:
             f"{m.label[:62]:<62} {m.target_hz:8.2f} {m.initial_hz:8.2f} {m.fitted_hz:8.2f}"
             f" {m.residual_percent:7.2f}  {m.model_mode:>3} / {100 * m.description_score:.0f} %"
         )
-    lines += ["", f"{'parameter':<40} {'prior':>10} {'fitted':>10} {'bounds':>24}  identifiability"]
-    for p in result.parameters:
+    lines += ["", f"{'  # parameter':<44} {'prior':>10} {'fitted':>10} {'bounds':>24}  identifiability"]
+    for k, p in enumerate(result.parameters, start=1):
         flag = " (at bound)" if p.at_bound else ""
         lines.append(
-            f"{p.path:<40} {p.prior:10.4g} {p.fitted:10.4g} {f'[{p.lower:.3g}, {p.upper:.3g}]':>24}"
+            f"{k:>3} {p.path:<40} {p.prior:10.4g} {p.fitted:10.4g} {f'[{p.lower:.3g}, {p.upper:.3g}]':>24}"
             f"  {p.verdict} ({100 * p.information:.0f} %){flag}"
         )
+    labels = [m.label.split(":")[0] for m in result.modes if m.target_hz > 0]
+    lines += ["", "relative sensitivities d ln f / d ln p at the fit (columns: parameter # above)"]
+    lines.append(" " * 28 + "".join(f"{k:>7}" for k in range(1, len(result.parameters) + 1)))
+    for label, row in zip(labels, result.sensitivity, strict=True):
+        lines.append(f"{label[:28]:<28}" + "".join(f"{x:7.3f}" for x in row))
     lines += [
         "",
         "singular values of the relative sensitivity matrix: "

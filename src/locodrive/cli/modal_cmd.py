@@ -23,6 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_operating_options(p)
     p.add_argument("--modes", type=int, default=10, metavar="N", help="number of modes (default 10)")
     p.add_argument("--format", choices=("table", "csv", "json"), default="table")
+    p.add_argument("--plot", metavar="DIR", help="write Fig. 6 (gearing deformation per mode) as PNG and SVG")
     p.set_defaults(run=run)
 
 
@@ -66,6 +67,10 @@ def run(args: argparse.Namespace) -> str:
     drive = drive_system(model, operating_point(args, model))
     result = modal_analysis(drive)
     rows = modal_records(result, args.modes)
+    if args.plot:
+        from ..plots.save import save_figure
+
+        save_figure(result.plot(args.modes), args.plot, "fig6_gearing_deformation")
     op = operating_point_record(drive.state)
     if args.format == "json":
         doc = {"model": model.name, "operating_point": op, "modes": rows}

@@ -11,10 +11,11 @@ import csv
 import io
 import json
 
+from ..analysis.frf import gear_force_frf
 from ..analysis.modal import modal_analysis
 from ..analysis.resonance import resonance_report
 from ..analysis.response import harmonic_response, pulsation_excitation, time_grid
-from ..drive.system import drive_structure, drive_system
+from ..drive.system import DriveSystem, drive_structure, drive_system
 from ..errors import ModelError
 from ..export.records import operating_point_record, response_record
 from ..units import to_si
@@ -43,7 +44,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--band", type=float, default=5.0, metavar="PCT", help="resonance band [+- %%] (default 5)"
     )
     p.add_argument("--format", choices=("table", "csv", "json"), default="table")
-    p.add_argument("--plot", metavar="DIR", help="write Fig. 7 and Fig. 8 as PNG and SVG into DIR")
+    p.add_argument(
+        "--plot",
+        metavar="DIR",
+        help="write Fig. 6, 7, 8 and the frequency response (first creepage) as PNG and SVG into DIR",
+    )
     p.set_defaults(run=run)
 
 
@@ -56,8 +61,8 @@ def _nominal(text: str | None) -> str | float | None:
     return value
 
 
-def compute(args: argparse.Namespace) -> tuple[str, list[dict]]:
-    """Model name and one result record per creepage."""
+def compute(args: argparse.Namespace) -> tuple[str, list[dict], DriveSystem]:
+    """Model name, one result record per creepage, and the drive at the first creepage."""
     model = load(args)
     structure = drive_structure(model)
     t_end = to_si(args.t_end, "time", "--t-end")
@@ -65,9 +70,10 @@ def compute(args: argparse.Namespace) -> tuple[str, list[dict]]:
         raise ModelError("--band", args.band, "a band > 0 %")
     creepages = args.s0 or [None]
     nominal = _nominal(args.nominal_torque)
-    results = []
+    results, drives = [], []
     for s0 in creepages:
         drive = drive_system(structure, operating_point(args, model, s0=s0))
+        drives.append(drive)
         response = harmonic_response(drive, pulsation_excitation(drive, nominal))
         resonances = resonance_report(response, modal_analysis(drive), band=args.band / 100.0)
         times = time_grid(response.frequencies_hz, t_end)
@@ -79,7 +85,7 @@ def compute(args: argparse.Namespace) -> tuple[str, list[dict]]:
                 **record,
             }
         )
-    return model.name, results
+    return model.name, results, drives[0]
 
 
 def render_table(name: str, results: list[dict]) -> str:
@@ -119,11 +125,13 @@ def render_csv(results: list[dict]) -> str:
     return out.getvalue().rstrip("\n")
 
 
-def write_plots(folder: str, results: list[dict]) -> None:
-    """Fig. 7 and Fig. 8 into ``folder``."""
+def write_plots(folder: str, results: list[dict], first: DriveSystem) -> None:
+    """Fig. 6 and the frequency response of the first creepage, Fig. 7 and Fig. 8 into ``folder``."""
     from ..plots.response import plot_harmonic_amplitudes, plot_time_course
     from ..plots.save import save_figure
 
+    save_figure(modal_analysis(first).plot(10), folder, "fig6_gearing_deformation")
+    save_figure(gear_force_frf(first).plot(), folder, "frf_gear_force")
     freqs = [h["f_hz"] for h in results[0]["harmonics"]]
     amps = {f"s0 = {r['creepage']:g}": [h["gear_force_amplitude_n"] for h in r["harmonics"]] for r in results}
     save_figure(plot_harmonic_amplitudes(freqs, amps), folder, "fig7_gear_force_amplitudes")
@@ -133,9 +141,9 @@ def write_plots(folder: str, results: list[dict]) -> None:
 
 def run(args: argparse.Namespace) -> str:
     """Run the command and return its output."""
-    name, results = compute(args)
+    name, results, first = compute(args)
     if args.plot:
-        write_plots(args.plot, results)
+        write_plots(args.plot, results, first)
     if args.format == "json":
         return json.dumps({"model": name, "results": results}, indent=1)
     if args.format == "csv":
