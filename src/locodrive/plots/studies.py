@@ -70,6 +70,7 @@ def plot_stability(result: StabilityMap):
             cmap="RdBu_r",
             shading="auto",
             norm=matplotlib.colors.SymLogNorm(linthresh=limit * 1e-4, vmin=-limit, vmax=limit),
+            rasterized=True,  # one image in SVG/PDF instead of a path per cell
         )
         fig.colorbar(mesh, ax=ax, label="max Re(lambda) / 2 pi [Hz]")
         bounds = [b for b in result.boundaries if b.rail == rail]

@@ -19,8 +19,8 @@ from .stability import stability_map
 #: Speeds of the report's Campbell diagram [km/h].
 CAMPBELL_KMH = np.linspace(10.0, 220.0, 22)
 #: Grid of the report's stability map: creepages [-] and speeds [km/h].
-STABILITY_S0 = np.geomspace(5e-4, 0.2, 14)
-STABILITY_KMH = np.array([40.0, 100.0, 160.0, 200.0])
+STABILITY_S0 = np.geomspace(5e-4, 0.2, 11)
+STABILITY_KMH = np.array([50.0, 120.0, 200.0])
 
 
 def study_sections(model: DriveModel, data_files: dict[str, str]) -> list[Section]:
