@@ -17,7 +17,7 @@ def model():
 def test_reproducible_and_consistent(model):
     dists = [
         parse_distribution("disc_clutch.stiffness=lognormal(nominal,0.3)", model),
-        parse_distribution("mesh.stiffness=uniform(0.8*nominal,1.2*nominal)", model),
+        parse_distribution("gear_mesh.stiffness=uniform(0.8*nominal,1.2*nominal)", model),
     ]
     a = monte_carlo(model, dists, 6, seed=7, workers=1, progress=False)
     b = monte_carlo(model, dists, 6, seed=7, workers=1, progress=False)
@@ -25,7 +25,7 @@ def test_reproducible_and_consistent(model):
     assert a.identical(b)
     assert not np.allclose(a["parameter_value"], c["parameter_value"])
     assert a["beta_hz"].dims == ("sample", "mode")
-    assert list(a["parameter"].values) == ["disc_clutch.stiffness", "mesh.stiffness"]
+    assert list(a["parameter"].values) == ["disc_clutch.stiffness", "gear_mesh.stiffness"]
     np.testing.assert_allclose(a["parameter_value"].values, draw_samples(dists, 6, 7))
     hits = in_band(a["beta_hz"].values, a["harmonic_hz"].values, 0.05)
     np.testing.assert_allclose(a["harmonic_in_band_probability"], hits.any(axis=2).mean(axis=0))

@@ -169,3 +169,35 @@ def _clean(value: Any) -> Any:
     if isinstance(value, float):
         return float(f"{value:.12g}")
     return value
+
+
+def document_text(data: dict) -> str:
+    """A whole parsed model document as TOML text (no comments), e.g. for the source text of a variant.
+
+    Tables become ``[a.b]`` sections, lists of tables ``[[a.b]]`` entries, everything else one-line
+    values (annotated values as inline tables).
+    """
+    lines: list[str] = []
+
+    def is_table(v: Any) -> bool:
+        return isinstance(v, dict) and "value" not in v
+
+    def is_table_list(v: Any) -> bool:
+        return isinstance(v, list) and bool(v) and all(is_table(x) for x in v)
+
+    def emit(table: dict, path: str) -> None:
+        for key, value in table.items():
+            if not is_table(value) and not is_table_list(value):
+                lines.append(f"{key} = {toml_value(value)}")
+        for key, value in table.items():
+            sub = f"{path}.{key}" if path else key
+            if is_table(value):
+                lines.extend(["", f"[{sub}]"])
+                emit(value, sub)
+            elif is_table_list(value):
+                for entry in value:
+                    lines.extend(["", f"[[{sub}]]"])
+                    emit(entry, sub)
+
+    emit(data, "")
+    return "\n".join(lines).lstrip("\n") + "\n"

@@ -1,9 +1,13 @@
-"""Model parameters addressed by a dotted path on the :class:`~locodrive.drive.model.DriveModel` dataclasses.
+"""Model parameters of a study addressed by their TOML path in the model file.
 
-A path names a number in the model's frozen dataclasses: ``disc_clutch.stiffness``, ``gear_inertia``,
-``mesh.stiffness``, ``wheelset.stiffnesses[2]``, ``bearings[0].stiffness[1]``, ``stator.inertia[1][1]``,
-``rotor.discs[3].mass``.  :func:`model_value` reads it, :func:`with_value` returns a new model with the value
-replaced (``dataclasses.replace`` all the way down; nothing is mutated).  Values are SI, as in the model.
+Sweeps and Monte Carlo studies vary model values by the same paths that the model file, its error
+messages and ``locodrive calibrate`` use: ``disc_clutch.stiffness``, ``gear_mesh.stiffness``,
+``gear.polar_inertia``, ``wheelset.stiffnesses[2]``, ``bearings[0].stiffness[1]``,
+``stator.inertia[1][1]``, ``stator.silent_blocks[*].stiffness[2]`` (one factor for all entries).
+:func:`with_values` applies the changes to the model's parsed document
+(:mod:`locodrive.calibration.paths`) and validates the result like any model file; the variant's source
+text is the changed document, so variants of variants work and a variant's hash differs from the
+original's.  Values are SI.
 
 Used by parameter sweeps (:mod:`locodrive.studies.sweep`) and Monte Carlo studies
 (:mod:`locodrive.studies.montecarlo`).
@@ -11,123 +15,64 @@ Used by parameter sweeps (:mod:`locodrive.studies.sweep`) and Monte Carlo studie
 
 from __future__ import annotations
 
-import dataclasses
+import functools
 import math
-import re
-from typing import Any
 
-import numpy as np
-
+from ..calibration.paths import get_value
+from ..calibration.paths import with_value as document_with_value
+from ..calibration.writer import document_text
 from ..drive.model import DriveModel
 from ..errors import ModelError
-
-_TOKEN = re.compile(r"\.?([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
-_EXPECTED = "a dotted path to a number of the model, e.g. disc_clutch.stiffness or wheelset.stiffnesses[2]"
+from ..modelfile import model_from_data, parse_toml
 
 
-def _tokens(path: str) -> list[str | int]:
-    """Split ``a.b[2].c`` into ``["a", "b", 2, "c"]``; raise :class:`ModelError` on anything else."""
-    tokens: list[str | int] = []
-    pos = 0
-    for match in _TOKEN.finditer(path):
-        if match.start() != pos:
-            break
-        tokens.append(match.group(1) if match.group(1) else int(match.group(2)))
-        pos = match.end()
-    if pos != len(path) or not tokens or not isinstance(tokens[0], str):
-        raise ModelError("parameter path", path, _EXPECTED)
-    return tokens
+@functools.lru_cache(maxsize=64)
+def _parsed(text: str) -> dict:
+    return parse_toml(text)
 
 
-def _child(node: Any, token: str | int, path: str) -> Any:
-    if isinstance(token, str):
-        if not dataclasses.is_dataclass(node) or token not in {f.name for f in dataclasses.fields(node)}:
-            raise ModelError("parameter path", path, f"{_EXPECTED} ({token!r} is not a field there)")
-        return getattr(node, token)
-    if not isinstance(node, tuple | list | np.ndarray) or token >= len(node):
-        raise ModelError("parameter path", path, f"{_EXPECTED} (index [{token}] out of range)")
-    return node[token]
-
-
-def _replaced(node: Any, tokens: list[str | int], value: float, path: str) -> Any:
-    if not tokens:
-        if isinstance(node, bool) or not isinstance(node, int | float | np.floating):
-            raise ModelError("parameter path", path, f"{_EXPECTED} (it names a {type(node).__name__})")
-        return round(value) if isinstance(node, int) else float(value)
-    token, rest = tokens[0], tokens[1:]
-    child = _replaced(_child(node, token, path), rest, value, path)
-    if isinstance(token, str):
-        return dataclasses.replace(node, **{token: child})
-    if isinstance(node, np.ndarray):
-        out = np.array(node, dtype=float)
-        out[token] = child
-        return out
-    items = list(node)
-    items[token] = child
-    return type(node)(items)
+def _document(model: DriveModel, path: str) -> dict:
+    if not model.source_text:
+        raise ModelError("parameter path", path, "a model loaded from a model file (paths address its TOML)")
+    return _parsed(model.source_text)
 
 
 def model_value(model: DriveModel, path: str) -> float:
-    """The number at ``path`` [SI].
-
-    Parameters
-    ----------
-    model : DriveModel
-        The drive model.
-    path : str
-        Dotted path, e.g. ``"disc_clutch.stiffness"``.
-
-    Returns
-    -------
-    float
+    """The number at the TOML ``path`` of the model's file [SI].
 
     Raises
     ------
     ModelError
-        If the path does not name a number of the model.
+        If the path does not name a number of the model file.
 
     Examples
     --------
     >>> import locodrive as ld
-    >>> model_value(ld.builtin_model(), "disc_clutch.stiffness")
-    92000.0
+    >>> model_value(ld.builtin_model(), "gear_mesh.normal_pressure_angle") == 20 * 3.141592653589793 / 180
+    True
     """
-    node: Any = model
-    for token in _tokens(path):
-        node = _child(node, token, path)
-    if isinstance(node, bool) or not isinstance(node, int | float | np.floating):
-        raise ModelError("parameter path", path, f"{_EXPECTED} (it names a {type(node).__name__})")
-    return float(node)
+    return get_value(_document(model, path), path)
 
 
-def with_value(model: DriveModel, path: str, value: float) -> DriveModel:
-    """A copy of ``model`` with the number at ``path`` replaced by ``value`` [SI].
-
-    Parameters
-    ----------
-    model : DriveModel
-        The drive model (not changed).
-    path : str
-        Dotted path, e.g. ``"wheelset.stiffnesses[2]"``.
-    value : float
-        New value in SI units; must be finite.
-
-    Returns
-    -------
-    DriveModel
+def with_values(model: DriveModel, changes: tuple[tuple[str, float], ...]) -> DriveModel:
+    """A new model with each ``(path, value)`` applied to its model file [SI]; the input is not changed.
 
     Raises
     ------
     ModelError
-        If the path does not name a number of the model or the value is not finite.
+        If a path does not name a number of the model file, a value is not finite, or the changed model
+        is invalid (for example a negative mass).
     """
-    if not math.isfinite(float(value)):
-        raise ModelError(path, value, "a finite number")
-    return _replaced(model, _tokens(path), float(value), path)
-
-
-def with_values(model: DriveModel, changes: tuple[tuple[str, float], ...]) -> DriveModel:
-    """Apply several ``(path, value)`` replacements in order (see :func:`with_value`)."""
+    if not changes:
+        return model
+    data = _document(model, changes[0][0])
     for path, value in changes:
-        model = with_value(model, path, value)
-    return model
+        if not math.isfinite(float(value)):
+            raise ModelError(path, value, "a finite number")
+        data = document_with_value(data, path, float(value))
+    return model_from_data(data, document_text(data))
+
+
+def with_value(model: DriveModel, path: str, value: float) -> DriveModel:
+    """A new model with the number at ``path`` replaced by ``value`` [SI] (see :func:`with_values`)."""
+    return with_values(model, ((path, value),))

@@ -5,7 +5,7 @@ What it does.  :func:`sweep` evaluates the drive at every point of the Cartesian
 resumably (:mod:`locodrive.studies.engine`), and returns an N-dimensional :class:`xarray.Dataset`:
 
 - axes: ``creepage`` [-], ``speed`` [m/s], ``wheel_load`` [N], ``rail`` (``"dry"``/``"wet"``),
-  ``wheel_radius`` [m], and any model parameter by its dotted path (``disc_clutch.stiffness``, see
+  ``wheel_radius`` [m], and any model parameter by its TOML path (``disc_clutch.stiffness``, see
   :mod:`locodrive.studies.paths`); axes not swept take the model's operating point;
 - per point and reported mode (``mode`` = 1-based index of the conservative mode, paired by shape):
   ``alpha_hz``, ``beta_hz`` (``lambda / 2 pi = alpha + i beta``), ``damping_factor``, ``mac``,
@@ -247,7 +247,7 @@ def sweep(
     model : DriveModel
         The nominal model.
     axes : sequence of Axis
-        Grid axes (operating axes in SI, model parameters by dotted path).
+        Grid axes (operating axes in SI, model parameters by TOML path).
     point : OperatingPoint, optional
         Fixed values of operating axes that are not swept (default: the model's operating point).
     rail : {"model", "dry", "wet"}
