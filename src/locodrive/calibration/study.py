@@ -54,12 +54,8 @@ def _walk(node: Any, path: str):
         for key, value in node.items():
             yield from _walk(value, f"{path}.{key}" if path else key)
     elif isinstance(node, list):
-        if node and all(isinstance(v, dict) for v in node):
-            for i, v in enumerate(node):
-                yield from _walk(v, f"{path}[{i}]")
-        else:
-            for i, v in enumerate(node):
-                yield from _walk(v, f"{path}[{i}]")
+        for i, v in enumerate(node):
+            yield from _walk(v, f"{path}[{i}]")
     elif isinstance(node, int | float | str) and not isinstance(node, bool):
         yield path
 

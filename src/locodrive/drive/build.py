@@ -32,6 +32,7 @@ from ..couplings import (
 from ..couplings.kinematics import cross_matrix
 from ..dofs import Dof, DofSet, node_dofs, torsion_dofs
 from ..elements import BeamSection, beam_matrices, circular_section, disc_matrices, rigid_body_mass
+from ..errors import ModelError
 from .model import DriveModel, Ring
 
 _ROTATION_NAMES = {"lateral": "pitch", "longitudinal": "roll", "vertical": "yaw"}
@@ -118,7 +119,10 @@ def _cage_section(model: DriveModel, ring: Ring) -> BeamSection:
     shear such that translation without end rotation has stiffness n 12 E I_b / l^3 (the bars bend).
     """
     bars = model.rotor.bars
-    assert bars is not None
+    if bars is None:
+        raise ModelError(
+            "rotor.copper_bars", None, "the copper bars that tie the short-circuit rings to the packet"
+        )
     n, e, g = bars.count, bars.material.youngs_modulus, bars.material.shear_modulus
     area, inertia = math.pi * bars.diameter**2 / 4.0, math.pi * bars.diameter**4 / 64.0
     length, radius = ring.free_length, bars.pitch_radius

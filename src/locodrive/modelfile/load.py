@@ -298,12 +298,11 @@ def _creep_law(r: Reader) -> PolachLaw:
 def _excitation(r: Reader) -> Excitation:
     freqs = r.vector("frequencies", "frequency", positive=True)
     amps = r.vector("relative_amplitudes", "dimensionless", length=len(freqs), minimum=0.0)
-    nominal, unit = r.raw("nominal_torque", "motor")
+    nominal, _ = r.raw("nominal_torque", "motor")
     if isinstance(nominal, str) and nominal in ("motor", "paper"):
         value: str | float = nominal
     else:
         value = r.quantity("nominal_torque", "torque", positive=True)
-    del unit
     r.finish()
     return Excitation(frequencies_hz=freqs, relative_amplitudes=amps, nominal_torque=value)
 

@@ -12,6 +12,7 @@ import dataclasses
 import datetime as _dt
 import platform
 from collections.abc import Callable, Sequence
+from importlib import metadata
 
 from .. import __version__
 from ..analysis.modal import modal_analysis
@@ -40,18 +41,14 @@ SHAPE_MODES = 6
 
 
 def _versions() -> dict[str, str]:
-    import matplotlib
-    import numpy
-    import scipy
-
-    return {
-        "locodrive": __version__,
-        "python": platform.python_version(),
-        "numpy": numpy.__version__,
-        "scipy": scipy.__version__,
-        "matplotlib": matplotlib.__version__,
-        "platform": platform.platform(),
-    }
+    out = {"locodrive": __version__, "python": platform.python_version()}
+    for package in ("numpy", "scipy", "matplotlib", "xarray"):
+        try:
+            out[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            out[package] = "not installed"
+    out["platform"] = platform.platform()
+    return out
 
 
 def _calibrated(model: DriveModel) -> bool:

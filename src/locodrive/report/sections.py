@@ -13,8 +13,6 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from ..analysis.modal import ModalResult
 from ..calibration.paths import locate
 from ..drive.system import DriveSystem
@@ -379,8 +377,3 @@ def reproducibility_section(model_text: str, command: str, versions: dict[str, s
         ("Run the same command with the same versions to reproduce this report.",),
         (Table("Provenance of this report", ("item", "value"), rows),),
     )
-
-
-def peak(values: list[float]) -> float:
-    """Largest absolute value."""
-    return float(np.max(np.abs(values)))
