@@ -117,6 +117,19 @@ def split_quantity(text: str) -> tuple[float, str]:
     return float(match.group(1)), match.group(2)
 
 
+def any_to_si(value: object, unit: str | None = None) -> float:
+    """A number (in ``unit``, SI if None) or a ``"<number> <unit>"`` string of any dimension, in SI.
+
+    For values whose dimension the caller cannot know (parameter paths); raises ValueError or KeyError.
+    """
+    if isinstance(value, str):
+        number, text_unit = split_quantity(value)
+        return number * unit_scale(text_unit)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(value)
+    return float(value) * unit_scale(unit or "")
+
+
 def to_si(value: object, dimension: str, field: str) -> float:
     """Convert a number or a quantity string to an SI float of the expected dimension.
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import ModelError
-from ..units import split_quantity, unit_scale
+from ..units import any_to_si, split_quantity, unit_scale
 
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\*|\d+)\]")
 _ALL = -1  # token of [*]
@@ -102,12 +102,7 @@ def _element(value: Any, indices: tuple[int, ...], path: str) -> Any:
 
 def _to_si(raw: Any, unit: str | None, path: str) -> float:
     try:
-        if isinstance(raw, str):
-            number, text_unit = split_quantity(raw)
-            return number * unit_scale(text_unit)
-        if isinstance(raw, bool) or not isinstance(raw, int | float):
-            raise ValueError(raw)
-        return float(raw) * unit_scale(unit or "")
+        return any_to_si(raw, unit)
     except (ValueError, KeyError):
         raise ModelError("parameter path", path, f"a numeric value (found {raw!r})") from None
 

@@ -36,7 +36,7 @@ from ..drive.model import Provenance
 from ..errors import ModelError
 from ..modelfile.load import parse_toml
 from ..modelfile.reader import Reader
-from ..units import split_quantity, unit_scale
+from ..units import any_to_si
 from .paths import get_value
 
 _DIMENSIONS = (
@@ -94,12 +94,7 @@ class CalibrationTarget:
 def _any_si(value: object, unit: str | None, path: str) -> float:
     """A number or quantity string of any dimension in SI (the model checks dimensions on rebuild)."""
     try:
-        if isinstance(value, str):
-            number, text_unit = split_quantity(value)
-            return number * unit_scale(text_unit)
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValueError(value)
-        return float(value) * unit_scale(unit or "")
+        return any_to_si(value, unit)
     except (ValueError, KeyError):
         raise ModelError(path, value, "a number or '<number> <unit>' with a known unit") from None
 
