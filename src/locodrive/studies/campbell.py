@@ -238,7 +238,7 @@ def campbell_diagram(
     """
     v = np.asarray(speeds, dtype=float)
     if v.size < 2 or np.any(v <= 0) or np.any(np.diff(v) <= 0):
-        raise ModelError("speeds", list(v), "at least two increasing speeds > 0")
+        raise ModelError("speeds [m/s]", v.tolist(), "at least two increasing speeds > 0")
     base = model.operating_point
     s0 = base.creepage if creepage is None else creepage
     n0 = base.wheel_load if wheel_load is None else wheel_load

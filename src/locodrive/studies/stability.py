@@ -188,7 +188,7 @@ def stability_map(
     """
     s = np.asarray(creepages, dtype=float)
     if s.size < 2 or np.any(np.diff(s) <= 0):
-        raise ModelError("creepages", list(s), "at least two increasing creepages")
+        raise ModelError("creepages", s.tolist(), "at least two increasing creepages")
     base = model.operating_point
     point = OperatingPoint(
         creepage=base.creepage,
