@@ -9,7 +9,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import ModelError
-from ..studies.campbell import CampbellResult, campbell_diagram
+from ..studies.campbell import CampbellResult, Crossing, campbell_diagram
 from ..studies.excitation import PINION_TEETH, parse_frequency_law
 from ..studies.sweep import model_attrs, write_netcdf
 from ..units import to_si
@@ -77,20 +77,22 @@ def line_options(args: argparse.Namespace) -> dict:
     }
 
 
+def crossing_record(c: Crossing) -> dict:
+    """One crossing of a tracked mode with an excitation line, in km/h and Hz."""
+    return {
+        "speed_kmh": 3.6 * c.speed,
+        "mode": c.mode,
+        "excitation": c.excitation,
+        "frequency_hz": c.frequency_hz,
+        "damping_factor": c.damping_factor,
+    }
+
+
 def campbell_dataset(result: CampbellResult, model) -> xr.Dataset:
     """The Campbell result as a labelled dataset (speed x mode, lines, crossings in the attributes)."""
     mac = np.vstack([np.full((1, result.mac.shape[1]), np.nan), result.mac])
     lines = np.array([line.frequencies_hz for line in result.lines]).reshape(len(result.lines), -1)
-    crossings = [
-        {
-            "speed_kmh": 3.6 * c.speed,
-            "mode": c.mode,
-            "excitation": c.excitation,
-            "frequency_hz": c.frequency_hz,
-            "damping_factor": c.damping_factor,
-        }
-        for c in result.crossings
-    ]
+    crossings = [crossing_record(c) for c in result.crossings]
     return xr.Dataset(
         {
             "alpha_hz": (("speed", "mode"), result.eigenvalues.real / (2 * np.pi), {"units": "Hz"}),
@@ -139,16 +141,7 @@ def run(args: argparse.Namespace) -> str:
         from ..plots.save import save_figure
 
         save_figure(result.plot(), args.plot, "campbell")
-    rows = [
-        {
-            "speed_kmh": 3.6 * c.speed,
-            "mode": c.mode,
-            "excitation": c.excitation,
-            "frequency_hz": c.frequency_hz,
-            "damping_factor": c.damping_factor,
-        }
-        for c in result.crossings
-    ]
+    rows = [crossing_record(c) for c in result.crossings]
     if args.format == "json":
         return json.dumps(
             {

@@ -9,14 +9,13 @@ import numpy as np
 
 from ..errors import ModelError
 from ..studies.montecarlo import monte_carlo, parse_distribution
-from ..studies.sweep import write_netcdf
 from .common import add_model_options, add_operating_options, load, operating_point
 from .study_options import (
     add_execution_options,
     add_output_options,
     check_workers,
     csv_text,
-    finish_store,
+    save_dataset,
     store_for,
 )
 
@@ -96,9 +95,7 @@ def run(args: argparse.Namespace) -> str:
         store=store,
         progress=not args.no_progress,
     )
-    if args.netcdf:
-        write_netcdf(ds, args.netcdf)
-        finish_store(store)
+    save_dataset(args, ds, store)
     if args.plot:
         from ..plots.save import save_figure
         from ..plots.studies import plot_montecarlo

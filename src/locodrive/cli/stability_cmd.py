@@ -6,7 +6,6 @@ import argparse
 import json
 
 from ..studies.stability import stability_map
-from ..studies.sweep import write_netcdf
 from ..units import to_si
 from .common import add_model_options, load
 from .study_options import (
@@ -14,8 +13,8 @@ from .study_options import (
     add_output_options,
     check_workers,
     csv_text,
-    finish_store,
     parse_values,
+    save_dataset,
     store_for,
 )
 
@@ -54,9 +53,7 @@ def run(args: argparse.Namespace) -> str:
         store=store,
         progress=not args.no_progress,
     )
-    if args.netcdf:
-        write_netcdf(result.dataset, args.netcdf)
-        finish_store(store)
+    save_dataset(args, result.dataset, store)
     if args.plot:
         from ..plots.save import save_figure
 

@@ -10,8 +10,10 @@ import shutil
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
 
 from ..errors import ModelError
+from ..studies.sweep import write_netcdf
 from ..units import to_si
 
 _HELP_VALUES = "values: 'A,B,C' or 'START:STOP:COUNT' (linear) or 'START:STOP:COUNT:log'"
@@ -84,6 +86,13 @@ def finish_store(store: Path | None) -> None:
     """Remove the resume folder once the result is written."""
     if store is not None and store.exists():
         shutil.rmtree(store)
+
+
+def save_dataset(args: argparse.Namespace, ds: xr.Dataset, store: Path | None) -> None:
+    """Write ``ds`` to ``--netcdf`` (if given), then drop the resume folder that produced it."""
+    if args.netcdf:
+        write_netcdf(ds, args.netcdf)
+        finish_store(store)
 
 
 def csv_text(rows: list[dict]) -> str:

@@ -8,15 +8,15 @@ import json
 import numpy as np
 
 from ..errors import ModelError
-from ..studies.sweep import Axis, sweep, write_netcdf
+from ..studies.sweep import Axis, sweep
 from .common import add_model_options, load
 from .study_options import (
     add_execution_options,
     add_output_options,
     check_workers,
     csv_text,
-    finish_store,
     parse_values,
+    save_dataset,
     store_for,
 )
 
@@ -133,9 +133,7 @@ def run(args: argparse.Namespace) -> str:
         store=store,
         progress=not args.no_progress,
     )
-    if args.netcdf:
-        write_netcdf(ds, args.netcdf)
-        finish_store(store)
+    save_dataset(args, ds, store)
     if args.plot:
         from ..plots.save import save_figure
         from ..plots.studies import plot_sweep_map
