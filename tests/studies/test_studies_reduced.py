@@ -10,10 +10,10 @@ from locodrive.studies.check import reduction_error
 from locodrive.studies.conditions import operating_model
 from locodrive.studies.reduced import evaluate, reduced_drive
 
-#: Requirement of issue 5: damped frequencies below 3 kHz within 0.1 % of the full model.
-FREQUENCY_BOUND = 1e-3
-#: Stated bound of the gear-force amplitudes (measured up to 6e-6, near a resonance at 2265 Hz).
-GEAR_FORCE_BOUND = 1e-4
+#: Goal of issue 12: roots and gear forces of the reduced model within 1e-6 relative of the full model
+#: (eig of size 254 and the direct solve).  Measured: roots 1.6e-8 (8.9e-5 before the Newton correction
+#: of ``refine_roots``), gear forces 3.1e-8 (near a lightly damped mode at 220 km/h).
+ERROR_BOUND = 1e-6
 
 
 @pytest.fixture(scope="module")
@@ -51,9 +51,22 @@ def test_basis_and_sizes(reduced):
 @pytest.mark.parametrize("rail", ["dry", "wet"])
 def test_reduced_model_within_its_error_bound(model, reduced, rail):
     check = reduction_error(reduced, operating_model(model, rail), sample_points())
-    assert check.frequency_error < FREQUENCY_BOUND / 10  # measured 1.0e-5
-    assert check.eigenvalue_error < FREQUENCY_BOUND  # measured 8.9e-5 (an overdamped real root)
-    assert check.gear_force_error < GEAR_FORCE_BOUND
+    assert check.frequency_error < ERROR_BOUND
+    assert check.eigenvalue_error < ERROR_BOUND
+    assert check.gear_force_error < ERROR_BOUND
+
+
+def test_root_correction_is_what_meets_the_bound(model, reduced):
+    """Without the Newton correction the truncation error is 1e-5..1e-4: the test above can fail."""
+    from locodrive.studies import reduced as red
+
+    point = [ld.OperatingPoint(creepage=2e-3, speed=5.0 / 3.6, wheel_load=1e5)]
+    uncorrected = pytest.MonkeyPatch.context()
+    with uncorrected as patch:
+        patch.setattr(red, "refine_roots", lambda reduced, velocity, roots, right, left: roots)
+        check = reduction_error(reduced, model, point)
+    assert check.eigenvalue_error > 10 * ERROR_BOUND
+    assert reduction_error(reduced, model, point).eigenvalue_error < ERROR_BOUND
 
 
 def test_pairing_matches_the_modal_table(model, reduced):
@@ -61,7 +74,7 @@ def test_pairing_matches_the_modal_table(model, reduced):
     fast = evaluate(reduced, model, point)
     full = ld.modal_analysis(ld.drive_system(model, point))
     lam = np.array([m.eigenvalue for m in full.modes[: reduced.report]])
-    np.testing.assert_allclose(fast.eigenvalues, lam, rtol=1e-4, atol=1e-6)
+    np.testing.assert_allclose(fast.eigenvalues, lam, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(
         fast.f_conservative_hz, [m.f_conservative_hz for m in full.modes[:55]], rtol=1e-12
     )

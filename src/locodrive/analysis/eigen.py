@@ -151,11 +151,18 @@ class FirstOrderEigen:
         Right eigenvectors (columns).
     tolerance : ndarray (2n,)
         Round-off tolerance of each root's real part [rad/s] (0 for the exact free-motion roots).
+    left_vectors : ndarray (2n, 2n) complex or None
+        Left eigenvectors (columns, ``w^H a = lambda w^H``) of the roots other than the free motions
+        (whose columns are 0); None when not computed.
+    reciprocal_condition : ndarray (2n,) or None
+        s_j of :func:`root_tolerance` per root (1 for the free motions and when ``left`` was off).
     """
 
     eigenvalues: NDArray[np.complex128]
     vectors: NDArray[np.complex128]
     tolerance: Array
+    left_vectors: NDArray[np.complex128] | None = None
+    reciprocal_condition: Array | None = None
 
 
 def root_tolerance(norm_fro: float, size: int, reciprocal_condition: Array) -> Array:
@@ -209,6 +216,8 @@ def first_order_eigen(a: Array, free: int, left: bool = True) -> FirstOrderEigen
     defective root 0), and the others are the eigenvalues mu of ``a_RR`` with vectors
     ``((mu I - a_DD)^-1 a_DR w, w)``.  Tolerances come from :func:`root_tolerance` with the left and right
     eigenvectors of ``a_RR`` (``left=False`` skips the left vectors and assumes well-conditioned roots).
+    Since a_DD is nilpotent, the left vector of a root mu != 0 is 0 on the deflated states and that of
+    ``a_RR`` on the rest.
     """
     size = a.shape[0]
     n = size // 2
@@ -223,7 +232,7 @@ def first_order_eigen(a: Array, free: int, left: bool = True) -> FirstOrderEigen
         )
     else:
         mu, w = sla.eig(a_rr)
-        s = np.ones(mu.size)
+        y, s = None, np.ones(mu.size)
     tol = root_tolerance(float(np.linalg.norm(a_rr)), a_rr.shape[0], s)
     d = len(deflated)
     a_dd, a_dr = a[np.ix_(deflated, deflated)], a[np.ix_(deflated, rest)]
@@ -238,10 +247,16 @@ def first_order_eigen(a: Array, free: int, left: bool = True) -> FirstOrderEigen
         else:
             for k in range(mu.size):
                 vectors[deflated, d + k] = np.linalg.solve(mu[k] * np.eye(d) - a_dd, coupled[:, k])
+    left_vectors = None
+    if y is not None:
+        left_vectors = np.zeros((size, size), dtype=complex)
+        left_vectors[np.ix_(rest, range(d, size))] = y
     return FirstOrderEigen(
         eigenvalues=np.concatenate([np.zeros(d, dtype=complex), mu]),
         vectors=vectors,
         tolerance=np.concatenate([np.zeros(d), tol]),
+        left_vectors=left_vectors,
+        reciprocal_condition=np.concatenate([np.ones(d), s]),
     )
 
 

@@ -17,6 +17,7 @@ from threadpoolctl import threadpool_limits
 
 from ..analysis.eigen import damped_modes
 from ..analysis.response import harmonic_response, pulsation_excitation
+from ..drive.excitation import harmonics_at
 from ..drive.model import DriveModel, OperatingPoint
 from ..drive.system import drive_structure, drive_system
 from ..system import LinearSystem
@@ -95,7 +96,11 @@ def _reduction_error(
         fe, ee = _root_errors(_full_roots(drive.system), modes.eigenvalues, reduced.limit_hz)
         full_force = harmonic_response(drive, pulsation_excitation(drive)).gear_force()
         red_force = gear_force(
-            reduced, state.rotor_speed, state.adhesion_damping, nominal_torque_value(model, state)
+            reduced,
+            state.rotor_speed,
+            state.adhesion_damping,
+            nominal_torque_value(model, state),
+            harmonics_at(model, state),
         )
         g = np.max(np.abs(red_force - full_force) / np.abs(full_force))
         f_err, e_err, g_err = max(f_err, fe), max(e_err, ee), max(g_err, float(g))

@@ -15,15 +15,17 @@ modes by shape (MAC in modal coordinates, optimal assignment, as :func:`locodriv
 with their own diagonal damping (the dynamic residual; their static part alone would do as well).
 
 Error bound (checked, not assumed).  The basis modes are exact modes of (17); the only approximation is
-the velocity coupling (gyroscopic and damping) to the truncated modes.  On the 109E (58 basis modes
-below 3150 Hz of 127) over s0 in [1e-4, 0.2], v in [5, 220] km/h, dry and wet rail, the damped roots with
-|Im lambda| / 2 pi below 3 kHz agree with the full model within 1e-5 relative (requirement 1e-3, which
-holds even with only the 55 modes below 3 kHz: 7e-5) and the gear-force amplitudes of the five harmonics
-within 1e-5 relative of :func:`locodrive.analysis.response.harmonic_response` (direct solve).
-:func:`locodrive.studies.check.reduction_error` measures both at any sample points; ``tests/studies``
-checks them.
+the velocity coupling (gyroscopic and damping) to the truncated modes.  :func:`refine_roots` corrects each
+root for it by one Newton step on the exact condensed problem (Schur complement of the truncated modes),
+with the left and right vectors of the reduced eigen-solution.  On the 109E (58 basis modes below 3150 Hz
+of 127) over s0 in [1e-4, 0.02], v in [5, 220] km/h, the damped roots with |lambda| / 2 pi below 3 kHz
+agree with the full model within 1e-8 relative (8e-5 without the correction), and the gear-force
+amplitudes of the five harmonics within 1e-6 relative of :func:`locodrive.analysis.response.harmonic_response`
+(direct solve).  :func:`locodrive.studies.check.reduction_error` measures both at any sample points;
+``tests/studies`` checks them.
 
-Per point the work is one eig of size 2m (about 6 ms for m = 58 with one BLAS thread) and five m x m
+Per point the work is one eig of size 2m with left and right vectors (about 8 ms for m = 58 with one BLAS
+thread) and five m x m
 solves, against 2 x 127 for the full model (about 60 ms with pairing and energy shares).
 
 Where the data come from: the drive model (:func:`locodrive.drive.system.drive_structure`, the motor and
@@ -66,6 +68,10 @@ Complex = NDArray[np.complex128]
 LIMIT_HZ = 3000.0
 #: Default basis cutoff relative to the report limit.
 BASIS_FACTOR = 1.05
+#: Default cutoff of the exactly coupled modes of the forced response relative to the highest harmonic:
+#: on the 109E the diagonal Schur complement of the rest is then within 3e-8 of the direct solve over
+#: 5-220 km/h (1.4e-6 with a factor of 2; ``tests/studies/test_studies_reduced.py``).
+FORCE_FACTOR = 3.0
 #: Weight of the frequency distance in the pairing cost (as in :mod:`locodrive.analysis.modal`).
 _FREQUENCY_WEIGHT = 1e-2
 
@@ -253,9 +259,10 @@ def reduced_drive(
     report : int, optional
         Number of reported modes (default: those below ``limit_hz``); fixed across model variants.
     force_hz : float, optional
-        Cutoff of the modes coupled exactly in the forced response [Hz], default twice the highest
-        harmonic at the model's own operating point (at least ``basis_hz``); harmonics that move above
-        it with speed still see the higher modes through the Schur complement of :func:`gear_force`.
+        Cutoff of the modes coupled exactly in the forced response [Hz], default ``FORCE_FACTOR`` times
+        the highest harmonic at the model's own operating point (at least ``basis_hz``); harmonics that
+        move above it with speed still see the higher modes through the Schur complement of
+        :func:`gear_force`.
     damping : DampingChoice or {"structural", "paper"}, optional
         The damping (default: what the model carries, :func:`locodrive.drive.system.apply_damping`).
 
@@ -276,7 +283,7 @@ def reduced_drive(
     structure = model if isinstance(model, DriveStructure) else drive_structure(model)
     model = structure.model
     harmonics = harmonics_at(model, operating_state(model)).frequencies_hz
-    force_hz = max(2.0 * float(np.max(harmonics)), basis_hz) if force_hz is None else force_hz
+    force_hz = max(FORCE_FACTOR * float(np.max(harmonics)), basis_hz) if force_hz is None else force_hz
     drive = drive_system(structure, None, damping)
     structure, base = drive.structure, drive.system
     cons = conservative_modes(base)
@@ -356,19 +363,73 @@ def pair_by_shape(shapes: Complex, eigenvalues: Complex, omega: Array) -> tuple[
     return paired, mac[np.arange(omega.size), paired]
 
 
-def _eig_displacements(a: Array, m: int, free: int = 0) -> tuple[Complex, Complex, float]:
-    """All eigenvalues of ``a`` (2m x 2m), the first m rows of its right eigenvectors, their tolerance.
+def _eig_displacements(a: Array, m: int, free: int = 0) -> tuple[Complex, Complex, Complex, float]:
+    """All eigenvalues of ``a`` (2m x 2m), the displacement parts of its right and left eigenvectors.
 
     The first ``free`` states are the free motions' positions (exact zero roots, deflated by
-    :func:`locodrive.analysis.eigen.first_order_eigen`, one implementation with the full model).  Without
-    left eigenvectors every root gets the tolerance of a well-conditioned one: the largest is returned.
+    :func:`locodrive.analysis.eigen.first_order_eigen`, one implementation with the full model).  Of a
+    left eigenvector ``(w_1, w_2)`` of the balanced form (``w^H a = lambda w^H``), ``conj(w_2)`` is the
+    left vector y of the quadratic problem (``y^T (lambda^2 I + lambda C + Lambda) = 0``).  The tolerance
+    returned is that of a well-conditioned root (the bound the studies have always used: one value per
+    point).
     """
-    eig = first_order_eigen(a, free, left=False)
-    return eig.eigenvalues, eig.vectors[:m], float(np.max(eig.tolerance, initial=0.0))
+    eig = first_order_eigen(a, free, left=True)
+    condition = eig.reciprocal_condition
+    well_conditioned = eig.tolerance if condition is None else eig.tolerance * condition
+    left = eig.left_vectors
+    assert left is not None  # left=True
+    return eig.eigenvalues, eig.vectors[:m], left[m:].conj(), float(np.max(well_conditioned, initial=0.0))
+
+
+def refine_roots(
+    reduced: ReducedDrive, velocity: Array, roots: Complex, right: Complex, left: Complex
+) -> Complex:
+    """Correct the reduced model's roots for the velocity coupling to the truncated modes (one Newton step).
+
+    In all n conservative modes the roots solve ``T(lambda) q = 0``, ``T = lambda^2 I + lambda C + Lambda``.
+    Eliminating the truncated modes t leaves the nonlinear problem of the basis modes r
+    ``S(lambda) = T_rr(lambda) - lambda^2 C_rt T_tt(lambda)^-1 C_tr``; the reduced model keeps only
+    ``T_rr``.  One Newton step on ``y^T S(lambda) x = 0`` from a root lambda of ``T_rr`` with its right
+    and left vectors x, y gives ``lambda + lambda^2 (y^T C_rt T_tt^-1 C_tr x) / (y^T (2 lambda I + C_rr) x)``
+    (the derivative of the coupling term is of second order and left out), with ``T_tt`` by its diagonal:
+    the error falls from O(|C_rt|^2 / omega_t^2) to its square (measured on the 109E: from 8e-5 to
+    below 1e-7, ``tests/studies``).  Free-motion roots (0) stay exactly 0.
+
+    Parameters
+    ----------
+    reduced : ReducedDrive
+    velocity : ndarray (n, n)
+        ``C`` over all modes at the point (:func:`velocity_matrix` without ``size``).
+    roots : ndarray (k,) complex
+        Roots of the reduced model [rad/s].
+    right, left : ndarray (m, k) complex
+        Their right and left displacement vectors in the m basis modes (any scaling).
+
+    Returns
+    -------
+    ndarray (k,) complex
+        The corrected roots [rad/s].
+    """
+    m = right.shape[0]
+    r, t = slice(0, m), slice(m, None)
+    if velocity.shape[0] == m:
+        return roots
+    lam2 = roots * roots
+    d_t = lam2[None, :] + roots[None, :] * np.diag(velocity)[t][:, None] + reduced.omega2[t][:, None]
+    coupling = np.einsum("tk,tk->k", velocity[r, t].T @ left, (velocity[t, r] @ right) / d_t)
+    slope = 2.0 * roots * np.einsum("ik,ik->k", left, right) + np.einsum(
+        "ik,ik->k", left, velocity[r, r] @ right
+    )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = np.where(slope != 0.0, lam2 * coupling / slope, 0.0)
+    return roots + step
 
 
 def reduced_modes(reduced: ReducedDrive, rotor_speed: float, adhesion_damping: float) -> ReducedModes:
     """Damped roots and shapes of the reduced model at spin speed omega_0 [rad/s] and adhesion b [N m s/rad].
+
+    The roots of the m basis modes are corrected for the coupling to the truncated modes
+    (:func:`refine_roots`); the shapes are those of the basis modes.
 
     Parameters
     ----------
@@ -384,15 +445,18 @@ def reduced_modes(reduced: ReducedDrive, rotor_speed: float, adhesion_damping: f
     """
     m, scale = reduced.size, reduced.scale
     w2 = reduced.omega2[:m]
+    c = velocity_matrix(reduced, rotor_speed, adhesion_damping)
     a = np.zeros((2 * m, 2 * m))
     a[:m, m:] = np.diag(scale)
     a[m:, :m] = -np.diag(w2 / scale)
-    a[m:, m:] = -velocity_matrix(reduced, rotor_speed, adhesion_damping, m)
-    lam, shapes, tolerance = _eig_displacements(a, m, reduced.rigid)
+    a[m:, m:] = -c[:m, :m]
+    lam, shapes, left, tolerance = _eig_displacements(a, m, reduced.rigid)
+    shapes = shapes / scale[:, None]
+    lam = refine_roots(reduced, c, lam, shapes, left)
     real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
     keep = real | (lam.imag > 0)
     lam = np.where(real, lam.real + 0j, lam)[keep]
-    shapes = shapes[:, keep] / scale[:, None]
+    shapes = shapes[:, keep]
     shapes /= np.linalg.norm(shapes, axis=0)
     order = np.argsort(np.abs(lam), kind="stable")
     lam, shapes = lam[order], shapes[:, order]
