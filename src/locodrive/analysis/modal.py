@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..assignment import optimal_assignment
 from ..component import Array
 from ..drive.build import MESH
 from ..drive.system import DriveSystem
@@ -147,13 +148,11 @@ class ModalResult:
 
 
 def _pair(cons: ConservativeModes, damped: DampedModes, mass: Array) -> tuple[np.ndarray, Array]:
-    from scipy.optimize import linear_sum_assignment  # scipy.optimize loads in 0.15 s: only when pairing
-
     mac = mass_mac(cons.shapes, damped.shapes, mass)
     w_c = 2.0 * np.pi * np.abs(cons.frequencies_hz)[:, None]
     w_d = np.abs(damped.eigenvalues)[None, :]
     distance = np.abs(w_d - w_c) / (w_c + w_d + 2.0 * np.pi)
-    rows, cols = linear_sum_assignment(1.0 - mac + _FREQUENCY_WEIGHT * distance)
+    rows, cols = optimal_assignment(1.0 - mac + _FREQUENCY_WEIGHT * distance)
     paired = np.full(cons.frequencies_hz.size, -1)
     paired[rows] = cols
     return paired, mac

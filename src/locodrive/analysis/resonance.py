@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..assignment import optimal_assignment
 from ..drive.build import MESH
 from ..errors import AnalysisError
 from .eigen import mass_mac
@@ -120,9 +121,7 @@ def root_modes(response: HarmonicResponse, modal: ModalResult) -> np.ndarray:
         mac = mass_mac(
             modal.conservative.shapes[:, slots], response.modal.shapes[:, rest], response.system.mass
         )
-        from scipy.optimize import linear_sum_assignment  # slow to import: only where used
-
-        rows, cols = linear_sum_assignment(1.0 - mac.T) if rest.size <= len(slots) else (None, None)
+        rows, cols = optimal_assignment(1.0 - mac.T) if rest.size <= len(slots) else (None, None)
         if rows is None:
             owner[rest] = np.asarray(slots)[np.argmax(mac, axis=0)]
         else:

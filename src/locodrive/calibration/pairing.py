@@ -19,6 +19,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..analysis.eigen import ConservativeModes, mass_mac
+from ..assignment import optimal_assignment
 from ..component import Array
 from ..dofs import Dof, DofSet
 from ..system import LinearSystem
@@ -108,9 +109,7 @@ def assign(scores: Array, frequencies_hz: Array, targets: tuple[TargetMode, ...]
             for i, t in enumerate(targets)
         ]
     )
-    from scipy.optimize import linear_sum_assignment  # slow to import: only where used
-
-    rows, cols = linear_sum_assignment(cost)
+    rows, cols = optimal_assignment(cost)
     paired = np.empty(len(targets), dtype=int)
     paired[rows] = cols
     return paired
@@ -139,9 +138,7 @@ def pair_by_shape(
             for i, t in enumerate(targets)
         ]
     )
-    from scipy.optimize import linear_sum_assignment  # slow to import: only where used
-
-    rows, cols = linear_sum_assignment(cost)
+    rows, cols = optimal_assignment(cost)
     paired = np.empty(len(targets), dtype=int)
     paired[rows] = cols
     return paired, mac[np.arange(len(targets)), paired]

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
 from ..analysis.eigen import damped_modes
+from ..assignment import optimal_assignment
 from ..component import Array
 from ..drive.model import DriveModel, OperatingPoint
 from ..drive.operating import operating_state
@@ -60,8 +61,6 @@ def track_by_shape(
     ndarray (steps, tracks) int
         Root index of each track at each step.
     """
-    from scipy.optimize import linear_sum_assignment  # slow to import: only where used
-
     index = np.zeros((len(eigenvalues), len(start)), dtype=int)
     index[0] = start
     for s in range(1, len(eigenvalues)):
@@ -71,7 +70,7 @@ def track_by_shape(
         norms = np.outer(np.sum(np.abs(prev_shape) ** 2, axis=0), np.sum(np.abs(shapes[s]) ** 2, axis=0))
         lam = eigenvalues[s]
         distance = np.abs(lam[None, :] - prev_lam[:, None]) / (np.abs(prev_lam)[:, None] + np.abs(lam) + 1.0)
-        rows, cols = linear_sum_assignment(1.0 - cross / norms + _FREQUENCY_WEIGHT * distance)
+        rows, cols = optimal_assignment(1.0 - cross / norms + _FREQUENCY_WEIGHT * distance)
         index[s, rows] = cols
     return index
 

@@ -44,6 +44,7 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from ..analysis.eigen import REAL_ROOT_TOLERANCE, conservative_modes, first_order_eigen
+from ..assignment import optimal_assignment
 from ..component import Array
 from ..drive.build import MESH, adhesion_components, air_gap_twists
 from ..drive.excitation import Harmonics, excitation_harmonics, harmonics_at
@@ -352,12 +353,10 @@ def pair_by_shape(shapes: Complex, eigenvalues: Complex, omega: Array) -> tuple[
     paired : ndarray (m,) int
     mac : ndarray (m,)
     """
-    from scipy.optimize import linear_sum_assignment  # slow to import: only where used
-
     mac = np.abs(shapes) ** 2
     w_c, w_d = omega[:, None], np.abs(eigenvalues)[None, :]
     cost = 1.0 - mac + _FREQUENCY_WEIGHT * np.abs(w_d - w_c) / (w_c + w_d + 2.0 * np.pi)
-    rows, cols = linear_sum_assignment(cost)
+    rows, cols = optimal_assignment(cost)
     paired = np.zeros(omega.size, dtype=int)
     paired[rows] = cols
     return paired, mac[np.arange(omega.size), paired]
