@@ -61,7 +61,14 @@ def run(args: argparse.Namespace) -> str:
     )
     model_file = model_file_label(args)
     report = build_report(
-        model, point, creepages, command, progress, None if args.no_studies else _studies(), model_file
+        model,
+        point,
+        creepages,
+        command,
+        progress,
+        None if args.no_studies else _studies(),
+        model_file,
+        parallel=True,  # the studies in a second process while this one does the rest
     )
     progress("writing HTML, PDF, figures and data")
     path = write_report(report, args.output)

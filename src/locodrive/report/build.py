@@ -26,6 +26,7 @@ from ..drive.model import DriveModel, OperatingPoint
 from ..drive.system import drive_structure, drive_system
 from ..export.records import modal_records, operating_point_record, response_record, stability_record
 from ..modelfile import text_hash
+from .background import PendingStudies, start_studies
 from .document import Report, Section
 from .sections import (
     CreepageResult,
@@ -85,6 +86,7 @@ def build_report(
     progress: Callable[[str], None] = lambda _: None,
     studies: Callable[..., StudyResults] | None = None,
     model_file: str = "",
+    parallel: bool = False,
 ) -> Report:
     """Run the analyses and assemble the report.
 
@@ -105,12 +107,33 @@ def build_report(
         stability map) and the stability map the summary takes its margin from.
     model_file : str
         Path of the model file (shown with its sha256); default: the built-in file.
+    parallel : bool
+        Run the studies in a second, spawned process meanwhile (:mod:`.background`; same results either
+        way).  A script that sets it needs the ``if __name__ == "__main__":`` guard; the CLI sets it.
     """
     point = model.operating_point if point is None else point
     creepages = (
         list(creepages) if creepages else [point.creepage, *([0.005] if point.creepage != 0.005 else [])]
     )
     point = dataclasses.replace(point, creepage=creepages[0])
+    pending = None if studies is None else start_studies(studies, model, point, parallel)
+    try:
+        return _build(model, point, creepages, command, progress, pending, model_file)
+    except BaseException:
+        if pending is not None:
+            pending.cancel()
+        raise
+
+
+def _build(
+    model: DriveModel,
+    point: OperatingPoint,
+    creepages: list[float],
+    command: str,
+    progress: Callable[[str], None],
+    pending: PendingStudies | None,
+    model_file: str,
+) -> Report:
     data_files: dict[str, str] = {}
     progress("model and operating point")
     structure = drive_structure(model)
@@ -150,9 +173,9 @@ def build_report(
     sections.append(response_section(results, data_files, frf_figure(frf, modal) if frf else None, damping))
     sections.append(resonance_section(results, damping))
     extra = StudyResults(sections=())
-    if studies is not None:
+    if pending is not None:
         progress("operating-range studies")
-        extra = studies(model, data_files, point=point)
+        extra = pending.result(data_files)
         sections += extra.sections
     progress("validation against Tab. 3")
     calibrated = _calibrated(model)

@@ -1,0 +1,98 @@
+"""The report's operating-range studies in a second process, while the first does everything else.
+
+What it is.  ``locodrive report`` spends about half of its time in the operating-range studies (Campbell
+diagram, stability map, transient loads, their figures) and the other half in the modal analysis, the
+forced responses and their figures; the two halves share nothing but the model.  On a machine with two or
+more cores :func:`start_studies` runs the studies in one worker process (``spawn``: a fresh interpreter,
+no state inherited from this one, so a calling script needs the ``__main__`` guard, as for the sweeps'
+local workers) and :meth:`PendingStudies.result` collects their sections and data
+files; with one core, or when the studies callable cannot be sent to another process, they run in this
+process when collected.  Either way the results are the same numbers: the worker runs the same code on the
+same model, with one BLAS thread as the studies always do.
+
+The worker writes no file: its sections come back through the pipe and the report is written by the
+caller alone, atomically (:mod:`locodrive.report.write`), so a kill leaves no half-written output.  Used
+by :func:`locodrive.report.build.build_report`.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+from collections.abc import Callable
+from concurrent.futures import Future
+from dataclasses import dataclass
+from typing import Any
+
+from ..drive.model import DriveModel, OperatingPoint
+
+
+def _run(studies: Callable[..., Any], model: DriveModel, point: OperatingPoint) -> tuple[Any, dict]:
+    """Run ``studies`` with its own data-file dict (in the worker, or here); returns both."""
+    files: dict[str, str] = {}
+    return studies(model, files, point=point), files
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+@dataclass
+class PendingStudies:
+    """Studies started by :func:`start_studies`; :meth:`result` waits for them (once)."""
+
+    studies: Callable[..., Any]
+    model: DriveModel
+    point: OperatingPoint
+    future: Future | None = None
+    executor: Any = None
+
+    def result(self, data_files: dict[str, str]) -> Any:
+        """The studies' result; their data files are added to ``data_files``."""
+        if self.future is None:
+            out, files = _run(self.studies, self.model, self.point)
+        else:
+            try:
+                out, files = self.future.result()
+            finally:
+                self.executor.shutdown(wait=True)
+        data_files.update(files)
+        return out
+
+    def cancel(self) -> None:
+        """Stop the worker (after an error in this process)."""
+        if self.executor is not None:
+            self.executor.shutdown(wait=False, cancel_futures=True)
+
+
+def start_studies(
+    studies: Callable[..., Any], model: DriveModel, point: OperatingPoint, parallel: bool = True
+) -> PendingStudies:
+    """Start the studies in a worker process if that can help; else defer them to :meth:`result`.
+
+    Parameters
+    ----------
+    studies : callable
+        ``studies(model, data_files, point=...)`` as :func:`locodrive.studies.report_sections.study_sections`.
+    model : DriveModel
+    point : OperatingPoint
+    parallel : bool
+        False runs them in this process.
+    """
+    pending = PendingStudies(studies, model, point)
+    if not parallel or _cores() < 2:
+        return pending
+    try:
+        pickle.dumps((studies, model, point))
+    except (pickle.PicklingError, AttributeError, TypeError):  # a local function: run it here
+        return pending
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+    pending.executor = executor
+    pending.future = executor.submit(_run, studies, model, point)
+    return pending
