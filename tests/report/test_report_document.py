@@ -202,11 +202,17 @@ def test_second_model_file_gives_its_own_numbers(variant_report, builtin_report,
     assert "585" in (folder / "data" / "parameters.csv").read_text()
 
 
-def test_existing_report_replaced_only_when_complete(tmp_path, monkeypatch):
+@pytest.fixture(scope="module")
+def plain_report():
+    """The built-in model's report without the operating-range studies, built once for the writer tests."""
+    return build_report(ld.builtin_model(), creepages=[0.002])
+
+
+def test_existing_report_replaced_only_when_complete(tmp_path, monkeypatch, plain_report):
     folder = tmp_path / "report"
     folder.mkdir()
     (folder / "report.html").write_text("old report")
-    report = build_report(ld.builtin_model())
+    report = plain_report
 
     def broken(_report):
         raise RuntimeError("interrupted while writing the PDF")
@@ -254,15 +260,14 @@ def test_pdf_title_page_summary_and_every_table_column(builtin_report):
     assert "/Font" in fonts
 
 
-def test_pdf_falls_back_to_plain_pages_without_typst(monkeypatch, capsys):
+def test_pdf_falls_back_to_plain_pages_without_typst(monkeypatch, capsys, plain_report):
     import locodrive.report.pdf as pdf
 
     def missing(_report):
         raise ImportError("No module named 'typst'")
 
     monkeypatch.setattr(pdf, "typeset_pdf", missing)
-    report = build_report(ld.builtin_model(), creepages=[0.002])
-    data = pdf.render_pdf(report)
+    data = pdf.render_pdf(plain_report)
     assert data.startswith(b"%PDF")
     assert "writing the plain matplotlib PDF instead" in capsys.readouterr().err
     pypdf = pytest.importorskip("pypdf")
