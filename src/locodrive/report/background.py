@@ -29,8 +29,11 @@ from ..drive.model import DriveModel, OperatingPoint
 
 def _run(studies: Callable[..., Any], model: DriveModel, point: OperatingPoint) -> tuple[Any, dict]:
     """Run ``studies`` with its own data-file dict (in the worker, or here); returns both."""
+    from threadpoolctl import threadpool_limits
+
     files: dict[str, str] = {}
-    return studies(model, files, point=point), files
+    with threadpool_limits(limits=1):  # as every study: small dense problems
+        return studies(model, files, point=point), files
 
 
 def _cores() -> int:

@@ -13,9 +13,12 @@ import dataclasses
 import datetime as _dt
 import platform
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass
 from importlib import metadata
 from typing import TYPE_CHECKING
+
+from threadpoolctl import threadpool_limits
 
 from .. import __version__
 from ..analysis.frf import gear_force_frf
@@ -117,8 +120,11 @@ def build_report(
     )
     point = dataclasses.replace(point, creepage=creepages[0])
     pending = None if studies is None else start_studies(studies, model, point, parallel)
+    # two processes on the cores: one BLAS thread each (small dense problems, threads only contend)
+    threads = threadpool_limits(limits=1) if pending is not None and pending.future else nullcontext()
     try:
-        return _build(model, point, creepages, command, progress, pending, model_file)
+        with threads:
+            return _build(model, point, creepages, command, progress, pending, model_file)
     except BaseException:
         if pending is not None:
             pending.cancel()
