@@ -40,7 +40,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from ..analysis.eigen import REAL_ROOT_TOLERANCE, conservative_modes, first_order_eigen
@@ -424,6 +423,19 @@ def refine_roots(
     return roots + step
 
 
+def first_order_matrix(reduced: ReducedDrive, velocity: Array) -> Array:
+    """The balanced first-order matrix ``[[0, S], [-Lambda S^-1, -C]]`` (2m x 2m) of the basis modes.
+
+    ``velocity`` is C over at least the m basis modes (:func:`velocity_matrix`); its first m are used.
+    """
+    m, scale = reduced.size, reduced.scale
+    a = np.zeros((2 * m, 2 * m))
+    a[:m, m:] = np.diag(scale)
+    a[m:, :m] = -np.diag(reduced.omega2[:m] / scale)
+    a[m:, m:] = -velocity[:m, :m]
+    return a
+
+
 def reduced_modes(reduced: ReducedDrive, rotor_speed: float, adhesion_damping: float) -> ReducedModes:
     """Damped roots and shapes of the reduced model at spin speed omega_0 [rad/s] and adhesion b [N m s/rad].
 
@@ -442,16 +454,40 @@ def reduced_modes(reduced: ReducedDrive, rotor_speed: float, adhesion_damping: f
     -------
     ReducedModes
     """
-    m, scale = reduced.size, reduced.scale
-    w2 = reduced.omega2[:m]
     c = velocity_matrix(reduced, rotor_speed, adhesion_damping)
-    a = np.zeros((2 * m, 2 * m))
-    a[:m, m:] = np.diag(scale)
-    a[m:, :m] = -np.diag(w2 / scale)
-    a[m:, m:] = -c[:m, :m]
-    lam, shapes, left, tolerance = _eig_displacements(a, m, reduced.rigid)
-    shapes = shapes / scale[:, None]
-    lam = refine_roots(reduced, c, lam, shapes, left)
+    lam, top, left, tolerance = _eig_displacements(
+        first_order_matrix(reduced, c), reduced.size, reduced.rigid
+    )
+    return modes_from_roots(reduced, c, lam, top, left, tolerance)
+
+
+def modes_from_roots(
+    reduced: ReducedDrive, velocity: Array, lam: Complex, top: Complex, left: Complex, tolerance: float
+) -> ReducedModes:
+    """Roots and shapes as a study reports them, from eigenpairs of the balanced first-order matrix.
+
+    Parameters
+    ----------
+    reduced : ReducedDrive
+    velocity : ndarray (n, n)
+        C over all modes at the point (for :func:`refine_roots`).
+    lam : ndarray (k,) complex
+        Eigenvalues [rad/s]: all 2m, or at least every real one and one of each complex pair.
+    top : ndarray (m, k) complex
+        The first m rows (``S eta``) of their right eigenvectors.
+    left : ndarray (m, k) complex
+        The displacement parts of their left vectors (``conj(w_2)``, see :func:`_eig_displacements`).
+    tolerance : float
+        Round-off bound on the real parts [rad/s].
+
+    Returns
+    -------
+    ReducedModes
+        Corrected roots with Im >= 0 by |lambda|, shapes in modal coordinates (unit 2-norm), pairing by
+        shape.
+    """
+    shapes = top / reduced.scale[:, None]
+    lam = refine_roots(reduced, velocity, lam, shapes, left)
     real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
     keep = real | (lam.imag > 0)
     lam = np.where(real, lam.real + 0j, lam)[keep]
@@ -459,7 +495,7 @@ def reduced_modes(reduced: ReducedDrive, rotor_speed: float, adhesion_damping: f
     shapes /= np.linalg.norm(shapes, axis=0)
     order = np.argsort(np.abs(lam), kind="stable")
     lam, shapes = lam[order], shapes[:, order]
-    paired, mac = pair_by_shape(shapes, lam, np.sqrt(w2))
+    paired, mac = pair_by_shape(shapes, lam, np.sqrt(reduced.omega2[: reduced.size]))
     return ReducedModes(eigenvalues=lam, shapes=shapes, paired=paired, mac=mac, tolerance=tolerance)
 
 
@@ -498,34 +534,92 @@ def gear_force(
         model = reduced.model
         speed = model.operating_point.speed
         harmonics = excitation_harmonics(model.excitation, speed, rotor_speed / (2.0 * np.pi))
-    w = 2.0 * np.pi * harmonics.frequencies_hz
-    eta = harmonics.torque_amplitudes(nominal_torque)
-    c = velocity_matrix(reduced, rotor_speed, adhesion_damping)
-    r, t = slice(0, reduced.force_size), slice(reduced.force_size, None)
+    forces = gear_forces(
+        reduced,
+        np.array([rotor_speed]),
+        np.array([adhesion_damping]),
+        harmonics.frequencies_hz[None, :],
+        harmonics.torque_amplitudes(nominal_torque)[None, :],
+    )
+    return forces[0]
+
+
+#: Points per block of :func:`gear_forces` (bounds its work arrays to a few MB).
+_FORCE_BLOCK = 16
+
+
+def gear_forces(
+    reduced: ReducedDrive,
+    rotor_speeds: Array,
+    adhesion_dampings: Array,
+    frequencies_hz: Array,
+    torque_amplitudes: Array,
+) -> Complex:
+    """Gear-mesh force amplitudes [N] at many operating points at once (the arithmetic of :func:`gear_force`).
+
+    Parameters
+    ----------
+    reduced : ReducedDrive
+    rotor_speeds, adhesion_dampings : ndarray (P,)
+        omega_0 [rad/s] and b per wheel [N m s/rad] of each point.
+    frequencies_hz : ndarray (P, K)
+        The harmonics' frequencies at each point [Hz].
+    torque_amplitudes : ndarray (P, K)
+        Their air-gap torque amplitudes [N m] (``Harmonics.torque_amplitudes``).
+
+    Returns
+    -------
+    ndarray (P, K) complex
+
+    Raises
+    ------
+    AnalysisError
+        If a harmonic coincides with an undamped natural frequency (singular dynamic stiffness).
+    """
+    frequencies_hz, torque_amplitudes = np.atleast_2d(frequencies_hz), np.atleast_2d(torque_amplitudes)
+    out = np.empty(frequencies_hz.shape, dtype=complex)
+    for start in range(0, out.shape[0], _FORCE_BLOCK):
+        block = slice(start, start + _FORCE_BLOCK)
+        out[block] = _gear_force_block(
+            reduced,
+            np.asarray(rotor_speeds, dtype=float)[block],
+            np.asarray(adhesion_dampings, dtype=float)[block],
+            2.0 * np.pi * frequencies_hz[block],
+            torque_amplitudes[block],
+        )
+    return out
+
+
+def _gear_force_block(reduced: ReducedDrive, spin: Array, b: Array, w: Array, eta: Complex) -> Complex:
+    """:func:`gear_forces` for one block: w (P, K) [rad/s]; one batched LU solve per point and harmonic."""
+    f = reduced.force_size
+    r, t = slice(0, f), slice(f, None)
+    g, b0, bw = reduced.gyroscopic, reduced.damping, reduced.wheels
+    c_rr = spin[:, None, None] * g[r, r] + b0[r, r] + b[:, None, None] * bw[r, r]
+    c_rt = spin[:, None, None] * g[r, t] + b0[r, t] + b[:, None, None] * bw[r, t]
+    c_tr = spin[:, None, None] * g[t, r] + b0[t, r] + b[:, None, None] * bw[t, r]
+    c_tt = spin[:, None] * np.diag(g)[t] + np.diag(b0)[t] + b[:, None] * np.diag(bw)[t]
     w2, p = reduced.omega2, reduced.torque
-    d_t = w2[t][None, :] - (w * w)[:, None] + 1j * w[:, None] * np.diag(c)[t][None, :]
-    c_rt, c_tr = c[r, t], c[t, r]
-    z = np.empty((w.size, reduced.force_size, reduced.force_size), dtype=complex)
-    rhs = np.empty((w.size, reduced.force_size), dtype=complex)
-    for k, wk in enumerate(w):
-        inv_d = 1.0 / d_t[k]
-        schur = (c_rt * inv_d.real) @ c_tr + 1j * ((c_rt * inv_d.imag) @ c_tr)
-        z[k] = np.diag(w2[r] - wk * wk) + 1j * wk * c[r, r] + wk * wk * schur
-        rhs[k] = p[r] - 1j * wk * (c_rt @ (inv_d * p[t]))
-    y_r = np.array([_solve(z[k], rhs[k]) for k in range(w.size)])
-    y_t = (p[t][None, :] - 1j * w[:, None] * (y_r @ c_tr.T)) / d_t
-    d_n = y_r @ reduced.mesh[r] + y_t @ reduced.mesh[t]
-    return eta * (reduced.mesh_spring + 1j * w * reduced.mesh_dashpot) * d_n
-
-
-def _solve(z: Complex, rhs: Complex) -> Complex:
-    """``z^-1 rhs`` by LU with partial pivoting (LAPACK ``zgesv`` via :mod:`scipy.linalg.lapack`)."""
-    _, _, x, info = sla.lapack.zgesv(z, rhs)
-    if info > 0:
+    ww = w * w
+    d_t = w2[t][None, None, :] - ww[:, :, None] + 1j * w[:, :, None] * c_tt[:, None, :]  # (P, K, t)
+    inv_d = 1.0 / d_t
+    crt = c_rt[:, None]  # (P, 1, f, t)
+    schur = (crt * inv_d.real[:, :, None, :]) @ c_tr[:, None] + 1j * (
+        (crt * inv_d.imag[:, :, None, :]) @ c_tr[:, None]
+    )
+    z = 1j * w[:, :, None, None] * c_rr[:, None] + ww[:, :, None, None] * schur
+    index = np.arange(f)
+    z[:, :, index, index] += w2[r][None, None, :] - ww[:, :, None]
+    rhs = p[r][None, None, :] - 1j * w[:, :, None] * np.einsum("prt,pkt->pkr", c_rt, inv_d * p[t])
+    try:
+        y_r = np.linalg.solve(z, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
         raise AnalysisError(
             "a harmonic coincides with an undamped natural frequency (singular dynamic stiffness)"
-        )
-    return x
+        ) from None
+    y_t = (p[t][None, None, :] - 1j * w[:, :, None] * np.einsum("ptr,pkr->pkt", c_tr, y_r)) * inv_d
+    d_n = y_r @ reduced.mesh[r] + y_t @ reduced.mesh[t]
+    return eta * (reduced.mesh_spring + 1j * w * reduced.mesh_dashpot) * d_n
 
 
 def evaluate(reduced: ReducedDrive, model: DriveModel, point: OperatingPoint) -> ReducedPoint:
@@ -545,6 +639,22 @@ def evaluate(reduced: ReducedDrive, model: DriveModel, point: OperatingPoint) ->
     -------
     ReducedPoint
     """
+    state = checked_state(reduced, model, point)
+    modes = reduced_modes(reduced, state.rotor_speed, state.adhesion_damping)
+    m0 = nominal_torque_value(model, state)
+    harmonics = harmonics_at(model, state)
+    force = gear_force(reduced, state.rotor_speed, state.adhesion_damping, m0, harmonics)
+    return point_result(reduced, state, modes, m0, harmonics, force)
+
+
+def checked_state(reduced: ReducedDrive, model: DriveModel, point: OperatingPoint) -> OperatingState:
+    """The operating state at ``point``, checked to load the gear flank the reduced model was built for.
+
+    Raises
+    ------
+    ModelError
+        If the torque sign (traction s0 > 0, braking s0 < 0) differs from the reduced model's.
+    """
     state = operating_state(model, point)
     if operating_flank(model, state) != reduced.flank:
         raise ModelError(
@@ -553,20 +663,29 @@ def evaluate(reduced: ReducedDrive, model: DriveModel, point: OperatingPoint) ->
             "a creepage of the torque sign the reduced model was built for (the loaded gear flank changes "
             "between traction s0 > 0 and braking s0 < 0: study them separately)",
         )
-    modes = reduced_modes(reduced, state.rotor_speed, state.adhesion_damping)
-    m0 = nominal_torque_value(model, state)
-    harmonics = harmonics_at(model, state)
+    return state
+
+
+def point_result(
+    reduced: ReducedDrive,
+    state: OperatingState,
+    modes: ReducedModes,
+    nominal_torque: float,
+    harmonics: Harmonics,
+    force: Complex,
+) -> ReducedPoint:
+    """What a study records at an operating state whose roots and gear forces are known."""
     alpha, mode = modes.max_real_part()
     n = reduced.report
     return ReducedPoint(
         eigenvalues=modes.mode_eigenvalues[:n],
         mac=modes.mac[:n],
         f_conservative_hz=reduced.frequencies_hz[:n],
-        gear_force=gear_force(reduced, state.rotor_speed, state.adhesion_damping, m0, harmonics),
+        gear_force=force,
         harmonics=harmonics,
         max_real_part_hz=alpha / (2.0 * np.pi),
         unstable_mode=mode,
         state=state,
-        nominal_torque=m0,
+        nominal_torque=nominal_torque,
         real_part_tolerance_hz=modes.tolerance / (2.0 * np.pi),
     )
