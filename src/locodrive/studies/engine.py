@@ -47,12 +47,18 @@ from ..errors import ModelError
 from ..export.lock import output_lock
 from ..modelfile import text_hash
 from .conditions import operating_model
+from .lowrank import MIN_LINE, evaluate_line
 from .paths import with_values
-from .reduced import LIMIT_HZ, ReducedDrive, evaluate, reduced_drive
+from .reduced import LIMIT_HZ, ReducedDrive, ReducedPoint, evaluate, reduced_drive
 from .store import ChunkStore
 
 #: Largest chunk [points]; chunks are about 1/32 of the study so the progress bar moves.
 MAX_CHUNK = 200
+#: Evaluation methods of :class:`Settings`.
+METHODS = ("lowrank", "dense")
+#: Reduced models built in this process, by model, parameter changes and settings (workers reuse them).
+_REDUCED_CACHE: dict[tuple, tuple[DriveModel, ReducedDrive]] = {}
+_REDUCED_CACHE_SIZE = 8
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,11 +106,20 @@ class Settings:
         Report limit of damped frequencies [Hz].
     basis_hz : float or None
         Basis cutoff [Hz] (default 1.05 ``limit_hz``).
+    method : {"lowrank", "dense"}
+        ``"lowrank"``: lines of points that differ only in creepage are tracked from one
+        eigen-decomposition per line (:mod:`locodrive.studies.lowrank`); ``"dense"``: one eigen-solution
+        per point (the brute-force path).  Both give the same numbers to the error recorded.
     """
 
     report: int
     limit_hz: float = LIMIT_HZ
     basis_hz: float | None = None
+    method: str = "lowrank"
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ModelError("method", self.method, "one of " + ", ".join(METHODS))
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,15 +132,45 @@ class ChunkTask:
 
 
 def default_settings(
-    model: DriveModel, limit_hz: float = LIMIT_HZ, basis_hz: float | None = None
+    model: DriveModel, limit_hz: float = LIMIT_HZ, basis_hz: float | None = None, method: str = "lowrank"
 ) -> Settings:
-    """Settings with the number of reported modes taken from the nominal model."""
-    reduced = reduced_drive(model, limit_hz=limit_hz, basis_hz=basis_hz)
-    return Settings(report=reduced.report, limit_hz=limit_hz, basis_hz=basis_hz)
+    """Settings with the number of reported modes taken from the nominal model.
+
+    The nominal reduced model is built with one BLAS thread, as in the workers, and kept for the chunks
+    that run in this process: the arithmetic is the same wherever a chunk runs.
+    """
+    with threadpool_limits(limits=1):
+        reduced = reduced_drive(model, limit_hz=limit_hz, basis_hz=basis_hz)
+    settings = Settings(report=reduced.report, limit_hz=limit_hz, basis_hz=basis_hz, method=method)
+    _REDUCED_CACHE.setdefault(_cache_key(model, (), settings), (model, reduced))
+    return settings
 
 
-def _point_record(reduced: ReducedDrive, model: DriveModel, point: StudyPoint) -> dict[str, Any]:
-    result = evaluate(reduced, model, point.operating_point)
+def reduced_for(model: DriveModel, changes: tuple, settings: Settings) -> tuple[DriveModel, ReducedDrive]:
+    """The model variant with ``changes`` and its reduced model, built once per process.
+
+    A worker process runs many chunks of one study; the reduced model (an ``eigh`` of the full model and
+    the projections, about 0.1 s) is built for the first and reused for the rest.
+    """
+    key = _cache_key(model, changes, settings)
+    if key not in _REDUCED_CACHE:
+        variant = with_values(model, changes)
+        with threadpool_limits(limits=1):
+            built = reduced_drive(
+                variant, limit_hz=settings.limit_hz, basis_hz=settings.basis_hz, report=settings.report
+            )
+        if len(_REDUCED_CACHE) >= _REDUCED_CACHE_SIZE:
+            _REDUCED_CACHE.pop(next(iter(_REDUCED_CACHE)))
+        _REDUCED_CACHE[key] = (variant, built)
+    return _REDUCED_CACHE[key]
+
+
+def _cache_key(model: DriveModel, changes: tuple, settings: Settings) -> tuple:
+    digest = hashlib.sha256(pickle.dumps(model)).hexdigest()
+    return (digest, changes, settings.limit_hz, settings.basis_hz, settings.report)
+
+
+def _point_record(result: ReducedPoint) -> dict[str, Any]:
     state = result.state
     return {
         "eigenvalue": result.eigenvalues,
@@ -159,8 +204,19 @@ def _stack(records: list[dict[str, Any]]) -> dict[str, np.ndarray]:
     return {key: np.array([r[key] for r in records]) for key in records[0]}
 
 
+def _line_key(point: StudyPoint) -> tuple:
+    """Points with the same key differ only in creepage: one line of :mod:`locodrive.studies.lowrank`."""
+    return (point.changes, point.rail, point.wheel_radius, point.wheel_load, point.speed)
+
+
 def evaluate_chunk(task: ChunkTask) -> dict[str, np.ndarray]:
     """Evaluate the points of a chunk; one reduced basis per distinct set of model changes.
+
+    With ``method="lowrank"`` the points of each line (same model, rail, radius, wheel load and speed) are
+    tracked along the creepage from one eigen-decomposition
+    (:func:`locodrive.studies.lowrank.evaluate_line`); lines shorter than
+    :data:`locodrive.studies.lowrank.MIN_LINE` points and ``method="dense"`` use one eigen-solution per
+    point.
 
     Parameters
     ----------
@@ -171,27 +227,39 @@ def evaluate_chunk(task: ChunkTask) -> dict[str, np.ndarray]:
     dict of str to ndarray
         One row per point: ``eigenvalue`` (report,) complex [rad/s], ``mac``, ``f_conservative_hz``,
         ``gear_force`` (K,) complex [N], ``max_real_part_hz``, ``unstable_mode``, ``real_part_tolerance_hz``,
-        ``rotor_speed_rad_s``,
-        ``adhesion_coefficient``, ``adhesion_damping_n_m_s_per_rad``, ``nominal_torque_n_m``, and where
-        the harmonics were: ``harmonic_hz`` (K,) [Hz], ``carrier_hz``, ``supply_hz`` (NaN for a fixed
-        spectrum).
+        ``rotor_speed_rad_s``, ``adhesion_coefficient``, ``adhesion_damping_n_m_s_per_rad``,
+        ``nominal_torque_n_m``, where the harmonics were: ``harmonic_hz`` (K,) [Hz], ``carrier_hz``,
+        ``supply_hz`` (NaN for a fixed spectrum), and on the row of each tracked line's checkpoint (its
+        largest creepage) ``lowrank_check_error`` (relative root difference to the dense solution there;
+        NaN on other rows) and ``lowrank_fallbacks`` (points of the line solved densely; 0 on other rows).
     """
     s = task.settings
-    reduced: dict[tuple, tuple[DriveModel, ReducedDrive]] = {}
-    conditions: dict[tuple, DriveModel] = {}
-    records = []
+    lines: dict[tuple, list[int]] = {}
+    for i, point in enumerate(task.points):
+        lines.setdefault(_line_key(point) if s.method == "lowrank" else (i,), []).append(i)
+    records: list[dict[str, Any] | None] = [None] * len(task.points)
     with threadpool_limits(limits=1):
-        for point in task.points:
-            if point.changes not in reduced:
-                variant = with_values(task.model, point.changes)
-                built = reduced_drive(variant, limit_hz=s.limit_hz, basis_hz=s.basis_hz, report=s.report)
-                reduced[point.changes] = (variant, built)
-            variant, built = reduced[point.changes]
-            key = (point.changes, point.rail, point.wheel_radius)
-            if key not in conditions:
-                conditions[key] = operating_model(variant, point.rail, point.wheel_radius)
-            records.append(_point_record(built, conditions[key], point))
-    return _stack(records)
+        for indices in lines.values():
+            first = task.points[indices[0]]
+            variant, built = reduced_for(task.model, first.changes, s)
+            conditions = operating_model(variant, first.rail, first.wheel_radius)
+            operating = [task.points[i].operating_point for i in indices]
+            check = np.full(len(indices), np.nan)
+            fallbacks = np.zeros(len(indices), dtype=np.int32)
+            if s.method == "lowrank" and len(indices) >= MIN_LINE:
+                line = evaluate_line(built, conditions, operating)
+                results = line.points
+                checkpoint = int(np.argmax([p.creepage for p in operating]))
+                check[checkpoint], fallbacks[checkpoint] = line.check_error, line.fallbacks
+            else:
+                results = tuple(evaluate(built, conditions, p) for p in operating)
+            for k, (i, result) in enumerate(zip(indices, results, strict=True)):
+                records[i] = {
+                    **_point_record(result),
+                    "lowrank_check_error": check[k],
+                    "lowrank_fallbacks": fallbacks[k],
+                }
+    return _stack(records)  # type: ignore[arg-type]
 
 
 def chunk_size_for(count: int) -> int:
@@ -261,6 +329,7 @@ def run_points(
     store: str | Path | None = None,
     progress: bool = True,
     on_chunk: Callable[[int], None] | None = None,
+    line: int = 1,
 ) -> dict[str, np.ndarray]:
     """Evaluate all points, in parallel, resumably; one row per point in the order given.
 
@@ -280,6 +349,9 @@ def run_points(
         Show a progress bar on a terminal (stderr).
     on_chunk : callable, optional
         Called with the index of each chunk as it finishes (used by tests).
+    line : int
+        Points per line of creepage (consecutive points that differ only in s0): chunks hold whole lines
+        so that the low-rank path can track them.
 
     Returns
     -------
@@ -295,7 +367,7 @@ def run_points(
         raise ModelError("points", 0, "at least one study point")
     if workers is not None and workers < 1:
         raise ModelError("--workers", workers, "a number of worker processes >= 1")
-    size = chunk_size_for(len(points))
+    size = line * math.ceil(chunk_size_for(len(points)) / line)
     chunks = [tuple(points[i : i + size]) for i in range(0, len(points), size)]
     with contextlib.ExitStack() as stack:
         chunk_store = None

@@ -195,7 +195,7 @@ def monte_carlo(
         )
         for row in values
     ]
-    settings = default_settings(model, limit_hz)
+    settings = default_settings(model, limit_hz, method="dense")  # every point its own model variant
     flat = run_points(
         model, points, settings, scheduler=scheduler, workers=workers, store=store, progress=progress
     )

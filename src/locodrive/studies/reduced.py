@@ -603,13 +603,18 @@ def _gear_force_block(reduced: ReducedDrive, spin: Array, b: Array, w: Array, et
     ww = w * w
     d_t = w2[t][None, None, :] - ww[:, :, None] + 1j * w[:, :, None] * c_tt[:, None, :]  # (P, K, t)
     inv_d = 1.0 / d_t
-    crt = c_rt[:, None]  # (P, 1, f, t)
-    schur = (crt * inv_d.real[:, :, None, :]) @ c_tr[:, None] + 1j * (
-        (crt * inv_d.imag[:, :, None, :]) @ c_tr[:, None]
-    )
-    z = 1j * w[:, :, None, None] * c_rr[:, None] + ww[:, :, None, None] * schur
+    # Schur complement w^2 C_rt D_t^-1 C_tr of all harmonics of a point in one real matrix product
+    weight = ww[:, :, None] * inv_d  # (P, K, t)
+    n_p, n_k = w.shape
+    scaled = np.empty((n_p, n_k, 2, f, c_rt.shape[2]))
+    np.multiply(c_rt[:, None], weight.real[:, :, None, :], out=scaled[:, :, 0])
+    np.multiply(c_rt[:, None], weight.imag[:, :, None, :], out=scaled[:, :, 1])
+    schur = (scaled.reshape(n_p, 2 * n_k * f, -1) @ c_tr).reshape(n_p, n_k, 2, f, f)
+    z = np.empty((n_p, n_k, f, f), dtype=complex)
+    z.real = schur[:, :, 0]
+    z.imag = schur[:, :, 1] + w[:, :, None, None] * c_rr[:, None]
     index = np.arange(f)
-    z[:, :, index, index] += w2[r][None, None, :] - ww[:, :, None]
+    z.real[:, :, index, index] += w2[r][None, None, :] - ww[:, :, None]
     rhs = p[r][None, None, :] - 1j * w[:, :, None] * np.einsum("prt,pkt->pkr", c_rt, inv_d * p[t])
     try:
         y_r = np.linalg.solve(z, rhs[..., None])[..., 0]

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 import xarray as xr
+from threadpoolctl import threadpool_limits
 
 from .. import __version__
 from ..drive.excitation import harmonics_at
@@ -48,10 +49,11 @@ from ..errors import ModelError
 from ..export import strict_json
 from ..export.atomic import atomic_write, check_file_target
 from ..modelfile import text_hash
-from .conditions import RAIL_CONDITIONS
-from .engine import Settings, StudyPoint, default_settings, run_points
+from .conditions import RAIL_CONDITIONS, operating_model
+from .engine import Settings, StudyPoint, default_settings, reduced_for, run_points
+from .lowrank import MIN_LINE
 from .paths import model_value
-from .reduced import LIMIT_HZ
+from .reduced import LIMIT_HZ, evaluate
 from .roots import is_unstable
 
 #: Operating axes and their units; any other axis name is a model parameter path.
@@ -232,12 +234,103 @@ def model_attrs(model: DriveModel) -> dict[str, Any]:
 
 def settings_attrs(settings: Settings, reduced_note: str = "") -> dict[str, Any]:
     """Attributes of the reduced model's settings."""
+    path = {
+        "lowrank": "; lines of creepage tracked from one eigen-decomposition per line "
+        "(exact low-rank path, locodrive.studies.lowrank)",
+        "dense": "; one dense eigen-solution per point",
+    }[settings.method]
     return {
         "limit_hz": settings.limit_hz,
         "basis_hz": -1.0 if settings.basis_hz is None else settings.basis_hz,
         "reported_modes": settings.report,
-        "method": "reduced modal basis (locodrive.studies.reduced)" + reduced_note,
+        "method": "reduced modal basis (locodrive.studies.reduced)" + path + reduced_note,
+        "evaluation": settings.method,
     }
+
+
+def error_attrs(
+    model: DriveModel, points: Sequence[StudyPoint], flat: dict[str, np.ndarray], settings: Settings
+) -> dict[str, Any]:
+    """Measured errors of a study's numbers, for its dataset's attributes.
+
+    - ``lowrank_vs_dense_*``: the low-rank path against the dense eigen-solution of the same reduced
+      model, at every line's checkpoint (its largest creepage) and at the sample points below;
+      ``lowrank_checked_lines`` and ``lowrank_fallback_points`` count the lines checked and the points the
+      safeguards solved densely (0 and 0 for ``method="dense"``);
+    - ``reduced_vs_full_*``: the reduced model against the full model (eigen-solution of size 254 and
+      direct harmonic solve, :func:`locodrive.studies.check.reduction_error`) at the sample points: the
+      first and last point and those with the largest real part and the largest gear force.
+    """
+    from .check import reduction_error
+
+    check = flat.get("lowrank_check_error", np.array([np.nan]))
+    checked = check[np.isfinite(check)]
+    amplitude = np.abs(flat["gear_force"]).max(axis=1, initial=0.0)
+    picks = (0, len(points) - 1, int(np.argmax(flat["max_real_part_hz"])), int(np.argmax(amplitude)))
+    sample = sorted(set(picks))
+    root_err = force_err = 0.0
+    full = {"frequency_error": 0.0, "eigenvalue_error": 0.0, "gear_force_error": 0.0}
+    groups: dict[tuple, list[StudyPoint]] = {}
+    for i in sample:
+        point = points[i]
+        variant, reduced = reduced_for(model, point.changes, settings)
+        conditions = operating_model(variant, point.rail, point.wheel_radius)
+        with threadpool_limits(limits=1):  # the arithmetic of the workers
+            dense = evaluate(reduced, conditions, point.operating_point)
+        scale = np.maximum(np.abs(dense.eigenvalues), 1.0)
+        root_err = max(root_err, float(np.max(np.abs(flat["eigenvalue"][i] - dense.eigenvalues) / scale)))
+        force = np.abs(flat["gear_force"][i] - dense.gear_force) / np.abs(dense.gear_force)
+        force_err = max(force_err, float(np.max(force, initial=0.0)))
+        groups.setdefault((point.changes, point.rail, point.wheel_radius), []).append(point)
+    for (changes, rail, radius), members in groups.items():  # one full model per variant
+        variant, reduced = reduced_for(model, changes, settings)
+        measured = reduction_error(
+            reduced, operating_model(variant, rail, radius), [p.operating_point for p in members]
+        )
+        for key in full:
+            full[key] = max(full[key], float(getattr(measured, key)))
+    return {
+        "lowrank_vs_dense_root_error": max(root_err, float(checked.max(initial=0.0))),
+        "lowrank_vs_dense_gear_force_error": force_err,
+        "lowrank_checked_lines": int(checked.size),
+        "lowrank_fallback_points": int(np.sum(flat.get("lowrank_fallbacks", 0))),
+        **{f"reduced_vs_full_{key}": value for key, value in full.items()},
+        "error_sample_points": strict_json.dumps([_point_json(points[i]) for i in sample]),
+        "error_note": "relative errors measured in this run (locodrive.studies.sweep.error_attrs)",
+    }
+
+
+def _point_json(point: StudyPoint) -> dict[str, Any]:
+    return {
+        "creepage": point.creepage,
+        "speed_m_s": point.speed,
+        "wheel_load_n": point.wheel_load,
+        "rail": point.rail,
+        "wheel_radius_m": point.wheel_radius,
+        "changes": dict(point.changes),
+    }
+
+
+def line_major(axes: Sequence[Axis]) -> list[int]:
+    """Axis order with the creepage last, so that consecutive points form lines of creepage."""
+    names = [a.name for a in axes]
+    if "creepage" not in names:
+        return list(range(len(axes)))
+    c = names.index("creepage")
+    return [i for i in range(len(axes)) if i != c] + [c]
+
+
+def _reorder(
+    flat: dict[str, np.ndarray], shape: tuple[int, ...], order: Sequence[int]
+) -> dict[str, np.ndarray]:
+    """Rows computed in axis order ``order`` back to the C order of the original axes."""
+    inverse = np.argsort(order)
+    out = {}
+    for key, values in flat.items():
+        grid = values.reshape(tuple(shape[i] for i in order) + values.shape[1:])
+        axes = tuple(inverse) + tuple(range(len(order), values.ndim + len(order) - 1))
+        out[key] = np.transpose(grid, axes).reshape(values.shape)
+    return out
 
 
 def dim_name(name: str) -> str:
@@ -266,6 +359,7 @@ def sweep(
     workers: int | None = None,
     store: str | Path | None = None,
     progress: bool = True,
+    method: str = "lowrank",
 ) -> xr.Dataset:
     """Evaluate the drive over the grid of ``axes``: damped modes and gear forces at every point.
 
@@ -284,18 +378,35 @@ def sweep(
     scheduler, workers, store, progress
         See :func:`locodrive.studies.engine.run_points` (local workers are spawned processes: a script
         calling this needs the usual ``if __name__ == "__main__":`` guard).
+    method : {"lowrank", "dense"}
+        Exact low-rank tracking along the creepage (default) or one dense eigen-solution per point; see
+        :class:`locodrive.studies.engine.Settings`.  The dataset's attributes give the errors measured
+        in the run (:func:`error_attrs`).
 
     Returns
     -------
     xarray.Dataset
         Dimensions: the axes in order, then ``mode`` or ``harmonic``.
     """
-    points = grid_points(model, axes, point, rail)
-    settings = default_settings(model, limit_hz, basis_hz)
+    order = line_major(axes)  # lines of creepage stay together in the chunks of the engine
+    points = grid_points(model, [axes[i] for i in order], point, rail)
+    settings = default_settings(model, limit_hz, basis_hz, method)
+    names = [a.name for a in axes]
+    line = len(axes[names.index("creepage")].values) if "creepage" in names else 1
+    line = line if method == "lowrank" and line >= MIN_LINE else 1  # chunks of whole trackable lines
     flat = run_points(
-        model, points, settings, scheduler=scheduler, workers=workers, store=store, progress=progress
+        model,
+        points,
+        settings,
+        scheduler=scheduler,
+        workers=workers,
+        store=store,
+        progress=progress,
+        line=line,
     )
+    errors = error_attrs(model, points, flat, settings)
     shape = tuple(len(a.values) for a in axes)
+    flat = _reorder(flat, shape, order)
     base = model.operating_point if point is None else point
     attrs = {
         "title": "locodrive sweep",
@@ -309,6 +420,7 @@ def sweep(
             }
         ),
         **settings_attrs(settings),
+        **errors,
     }
     coords = {dim_name(a.name): _axis_coord(a) for a in axes}
     dims = [dim_name(a.name) for a in axes]

@@ -1,0 +1,446 @@
+"""Exact low-rank evaluation of a line of operating points: one eigen-decomposition per line, tracked roots.
+
+What varies along a line.  On a line of a study (speed v, wheel load, rail, wheel radius and the model
+fixed; the creepage s0 varying) only two terms of the reduced first-order matrix of
+:mod:`locodrive.studies.reduced` change: the adhesion damping b(s0) of the two wheels and the spin speed
+``omega_0 = omega_v (1 + s0)``, ``omega_v = i v / r``.  Relative to a reference point (s_ref, b_ref)
+
+    A(s0) = A_ref - [0; I] ((s0 - s_ref) omega_v G_r + (b - b_ref) W_r) [0, I],
+
+where everything that does not depend on s0 (M, K, motor, mesh and structural damping, ``omega_v G_r``)
+is in A_ref, ``W_r = L L^T`` is the rank-2 adhesion damping of the two wheels in modal coordinates and
+``G_r = U_G V_G^T`` the gyroscopic matrix (rank 34 of 58 on the 109E; its SVD is cut at
+:data:`RANK_CUT` of the largest singular value, i.e. at round-off).  In the eigenbasis
+``A_ref = X diag(mu) X^-1`` (one ``dgeev`` per line; the free motions' exact zero roots are deflated first,
+as in :func:`locodrive.analysis.eigen.first_order_eigen`, and not tracked)
+
+    T(s0) = X^-1 A(s0) X = diag(mu) - db P Q^T - ds F,   P = X^-1 [0; L],  Q^T = L^T [0, I] X,
+    F = omega_v X^-1 [0; U_G] V_G^T [0, I] X    (db = b - b_ref, ds = s0 - s_ref).
+
+The (1 + s0) factor of the spin is kept exactly: it is the ``ds F`` term, of rank 34 but small (at
+s0 = 0.02 and 220 km/h it moves the roots by 9e-4 relative).  All roots of a point are found at once by
+Newton's method on ``(T - lambda) z = 0, w^H z = 1`` (columns of one array, no loop over roots), the
+Jacobian's rank-2 part solved exactly by Sherman-Morrison-Woodbury (``M = diag(mu - lambda) - db P Q^T``,
+a 2 x 2 capacitance matrix per root) and ``ds F`` kept in the residual:
+
+    g = M^-1 F z,  c = M^-1 z,  d lambda = (1 - ds w^H g) / (w^H c),  z <- ds g + d lambda c.
+
+With ds = 0 this is exact Newton (inverse iteration with a Rayleigh shift); otherwise it converges
+linearly at a rate of about ``|ds| ||F|| / gap``.  The roots start from the neighbouring points' roots
+(extrapolated in s0) and their vectors; a root is accepted when its residual ``||(T - lambda) z|| / ||z||``
+is below :data:`RESIDUAL_TOLERANCE` of ``max(|lambda|, 1e-2 max|mu|)`` (a step test alone stops too early:
+for a mode of the undamped model the spin moves the root only at second order, ``phi^T G phi = 0``).
+
+Safeguards, at every point: every root converges within :data:`MAX_ITERATIONS`; the roots together with
+the complex conjugates of the complex ones number 2m (minus the deflated ones) and are pairwise separated
+by more than :data:`SEPARATION` relative (no two tracks ended on one root, so none is missing); no complex
+root lies within :data:`REAL_AXIS_MARGIN` of the real axis (a complex pair about to split into two real
+roots, or two real roots about to merge).  If any fails, the point is solved by a dense eigen-solution (the
+brute-force path) and becomes the new reference.  Checkpoint: the last point of every line is solved
+densely as well; the largest relative difference of its roots is returned (``check_error``) and, if it
+exceeds :data:`CHECK_TOLERANCE`, the whole line is recomputed densely.
+
+Shapes and pairing.  The displacement rows of the eigenvectors follow from the tracked vectors in one
+product per point; the roots are paired with the conservative modes by the same function as the dense
+path (:func:`locodrive.studies.reduced.modes_from_roots`), so the identity of a mode is decided the same
+way on both paths.
+
+Gear forces.  The harmonics' frequencies differ per point (laws of the rotor speed), so no factorization at
+a fixed frequency can be shared along a line; a Woodbury update of the line's decomposition would need the
+complete s0-dependent update, of rank 2 + 66 on the 127 modes the forces need, and coupling only the 58
+eigen-basis modes is 1e-4 off the full model.  The forces of all points of a line are therefore solved
+directly in one batch (:func:`locodrive.studies.reduced.gear_forces`, the arithmetic of the dense path).
+
+Used by :mod:`locodrive.studies.engine` for every line of at least :data:`MIN_LINE` points.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..analysis.eigen import REAL_ROOT_TOLERANCE, first_order_eigen, root_tolerance
+from ..component import Array
+from ..drive.excitation import harmonics_at
+from ..drive.model import DriveModel, OperatingPoint
+from ..drive.operating import OperatingState
+from .conditions import nominal_torque_value
+from .reduced import (
+    Complex,
+    ReducedDrive,
+    ReducedModes,
+    ReducedPoint,
+    checked_state,
+    first_order_matrix,
+    gear_forces,
+    modes_from_roots,
+    point_result,
+    reduced_modes,
+)
+
+#: Lines shorter than this are evaluated point by point (the decomposition would not pay).
+MIN_LINE = 4
+#: Newton steps per point before the point falls back to a dense eigen-solution.
+MAX_ITERATIONS = 8
+#: Newton stops when ||(T - lambda) z|| <= this times max(|lambda|, 1e-2 max|mu|) ||z|| (backward error).
+RESIDUAL_TOLERANCE = 1e-11
+#: Smallest relative distance between two tracked roots that tracking accepts.
+SEPARATION = 1e-7
+#: Complex roots closer than this (relative) to the real axis are ambiguous for tracking.
+REAL_AXIS_MARGIN = 1e-6
+#: Largest relative root difference at a line's dense checkpoint before the line is recomputed densely.
+CHECK_TOLERANCE = 1e-8
+#: Singular values of G_r below this fraction of the largest are round-off (G_r is exactly of lower rank).
+RANK_CUT = 1e-13
+
+
+@dataclass(frozen=True, slots=True)
+class LineResult:
+    """Points of a line evaluated by tracking, with what the safeguards measured.
+
+    Attributes
+    ----------
+    points : tuple of ReducedPoint
+        In the order the operating points were given.
+    check_error : float
+        Largest relative root difference between tracking and the dense eigen-solution at the checkpoint
+        (the line's largest creepage) [-]; 0 when the line was solved densely throughout.
+    fallbacks : int
+        Points solved densely because tracking was ambiguous (the reference point of a line not counted).
+    iterations : int
+        Newton steps over the line (all roots of a point at once).
+    """
+
+    points: tuple[ReducedPoint, ...]
+    check_error: float
+    fallbacks: int
+    iterations: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class _Factors:
+    """``W_r = L L^T`` and ``G_r = U V^T`` on the basis modes, and the parts of ||A||_F that do not move."""
+
+    wheels: Array  # L (m, 2)
+    gyro_left: Array  # U diag(sigma) (m, k)
+    gyro_right: Array  # V^T (k, m)
+    gram: Array  # Frobenius inner products of (G_r, B_0r, W_r) (3, 3)
+    fixed_norm2: float  # ||A_RR||_F^2 without the velocity block
+
+
+@dataclass(frozen=True, slots=True)
+class _Reference:
+    """Eigen-decomposition of A_RR at the reference point of a line and the update in its eigenbasis."""
+
+    creepage: float
+    damping: float
+    mu: Complex  # eigenvalues of A_RR (r,)
+    p: Complex  # X^-1 [0; L] (r, 2)
+    qt: Complex  # L^T [0, I] X (2, r)
+    qp: Complex  # Q^T[a] * P[:, b] for (a, b) = 00, 01, 10, 11 (4, r)
+    f_left: Complex  # omega_v X^-1 [0; U sigma] (r, k)
+    f_right: Complex  # V^T [0, I] X (k, r)
+    tracked: np.ndarray  # indices of the tracked roots (Im > 0 or real)
+    top: Complex  # the displacement rows of the eigenvectors that do not need lambda (m - d, r)
+    free_top: (
+        Complex  # velocity rows of the free motions, times S_j: their positions are this / lambda (d, r)
+    )
+
+
+def _factors(reduced: ReducedDrive) -> _Factors:
+    m, d = reduced.size, reduced.rigid
+    w_vals, w_vecs = np.linalg.eigh(reduced.wheels[:m, :m])
+    keep = w_vals > RANK_CUT * max(w_vals.max(initial=0.0), 1e-300)
+    u, sv, vt = np.linalg.svd(reduced.gyroscopic[:m, :m])
+    k = int(np.count_nonzero(sv > RANK_CUT * max(sv.max(initial=0.0), 1e-300)))
+    parts = [reduced.gyroscopic[:m, :m], reduced.damping[:m, :m], reduced.wheels[:m, :m]]
+    gram = np.array([[float(np.sum(a * b)) for b in parts] for a in parts])
+    scale, w2 = reduced.scale, reduced.omega2[:m]
+    fixed = float(np.sum(scale[d:] ** 2) + np.sum((w2[d:] / scale[d:]) ** 2))
+    return _Factors(
+        wheels=w_vecs[:, keep] * np.sqrt(w_vals[keep]),
+        gyro_left=u[:, :k] * sv[:k],
+        gyro_right=vt[:k],
+        gram=gram,
+        fixed_norm2=fixed,
+    )
+
+
+def _tolerance(reduced: ReducedDrive, factors: _Factors, spin: Array, b: Array) -> Array:
+    """Round-off bound of the dense path's roots at each point (``root_tolerance`` of ||A_RR||_F) [rad/s]."""
+    coefficients = np.stack([spin, np.ones_like(spin), b])
+    norm2 = factors.fixed_norm2 + np.einsum("ip,ij,jp->p", coefficients, factors.gram, coefficients)
+    size = 2 * reduced.size - reduced.rigid
+    return root_tolerance(1.0, size, np.ones(spin.size)) * np.sqrt(np.maximum(norm2, 0.0))
+
+
+def _reference(
+    reduced: ReducedDrive, factors: _Factors, spin_v: float, s0: float, b: float
+) -> _Reference | None:
+    """The decomposition at (s0, b); None if an undamped free motion is deflated (no tracking then)."""
+    m, d = reduced.size, reduced.rigid
+    a = first_order_matrix(reduced, spin_v * (1.0 + s0), b)
+    eig = first_order_eigen(a, d, left=False)
+    if np.count_nonzero(eig.tolerance == 0.0) != d:
+        return None
+    mu, x = eig.eigenvalues[d:], eig.vectors[d:, d:]
+    x_vel = x[m - d :]
+    lower = np.hstack([factors.wheels, spin_v * factors.gyro_left])
+    rhs = np.zeros((mu.size, lower.shape[1]), dtype=complex)
+    rhs[m - d :] = lower
+    left = sla.lu_solve(sla.lu_factor(x, check_finite=False), rhs, check_finite=False)
+    nw = factors.wheels.shape[1]
+    p, qt = np.zeros((mu.size, 2), dtype=complex), np.zeros((2, mu.size), dtype=complex)
+    p[:, :nw], qt[:nw] = left[:, :nw], factors.wheels.T @ x_vel
+    real = np.abs(mu.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(mu), 1.0)
+    return _Reference(
+        creepage=s0,
+        damping=b,
+        mu=mu,
+        p=p,
+        qt=qt,
+        qp=np.stack([qt[i] * p[:, j] for i in range(2) for j in range(2)]),
+        f_left=left[:, nw:],
+        f_right=factors.gyro_right @ x_vel,
+        tracked=np.flatnonzero(real | (mu.imag > 0)),
+        top=x[: m - d],
+        free_top=x_vel[:d] * reduced.scale[:d, None],
+    )
+
+
+def _solve_rank2(ref: _Reference, shift: Complex, db: float, rhs: Complex) -> Complex:
+    """``M_j^-1 rhs[:, :, j]`` for each root j, ``M_j = diag(mu - shift_j) - db P Q^T``; rhs (r, c, a).
+
+    Sherman-Morrison-Woodbury with the 2 x 2 capacitance ``K_j = I - db Q^T D_j^-1 P`` of each root
+    (``D_j = diag(mu - shift_j)``): ``M_j^-1 v = D_j^-1 v + db D_j^-1 P K_j^-1 Q^T D_j^-1 v``, O(r) per
+    root and column.
+    """
+    r, c, a = rhs.shape
+    inv = 1.0 / (ref.mu[:, None] - shift[None, :])
+    k = db * (ref.qp @ inv)
+    k00, k11 = 1.0 - k[0], 1.0 - k[3]
+    det = k00 * k11 - k[1] * k[2]
+    dv = rhs * inv[:, None, :]
+    q = (ref.qt @ dv.reshape(r, c * a)).reshape(2, c, a)
+    y = np.stack([(k11 * q[0] + k[1] * q[1]) / det, (k[2] * q[0] + k00 * q[1]) / det])
+    return dv + (db * inv)[:, None, :] * (ref.p @ y.reshape(2, c * a)).reshape(r, c, a)
+
+
+def _newton(
+    ref: _Reference, lam: Complex, z: Complex, s0: float, b: float
+) -> tuple[Complex, Complex, bool, int]:
+    """Refine the tracked roots ``lam`` with vectors ``z`` (columns, eigenbasis coordinates) at (s0, b).
+
+    Returns the roots, their vectors (unit 2-norm), whether every root was accepted, and the steps taken.
+    """
+    ds, db = s0 - ref.creepage, b - ref.damping
+    lam, z = lam.copy(), z.copy()
+    active = np.arange(lam.size)
+    floor = 1e-2 * np.max(np.abs(ref.mu))
+    mu = ref.mu[:, None]
+    for step in range(MAX_ITERATIONS + 1):
+        za, la = z[:, active], lam[active]
+        fz = ref.f_left @ (ref.f_right @ za)
+        residual = (mu - la) * za - db * (ref.p @ (ref.qt @ za)) - ds * fz
+        bound = RESIDUAL_TOLERANCE * np.maximum(np.abs(la), floor)
+        keep = np.linalg.norm(residual, axis=0) > bound * np.linalg.norm(za, axis=0)
+        if not keep.any():
+            return lam, z / np.linalg.norm(z, axis=0), True, step
+        if step == MAX_ITERATIONS:
+            break
+        active, za, la, fz = active[keep], za[:, keep], la[keep], fz[:, keep]
+        solved = _solve_rank2(ref, la, db, np.stack([fz, za], axis=1))  # g = M^-1 F z, c = M^-1 z
+        w_g, w_c = np.einsum("ij,icj->cj", za.conj(), solved)
+        delta = (np.einsum("ij,ij->j", za.conj(), za) - ds * w_g) / w_c
+        z[:, active] = ds * solved[:, 0] + delta * solved[:, 1]
+        lam[active] = la + delta
+    return lam, z / np.linalg.norm(z, axis=0), False, MAX_ITERATIONS
+
+
+def _upper(lam: Complex) -> tuple[Complex, np.ndarray]:
+    """Roots as the dense path keeps them (Im >= 0: a track may end on the conjugate), and which flipped."""
+    lower = lam.imag < 0
+    return np.where(lower, lam.conj(), lam), lower
+
+
+def _unambiguous(lam: Complex, size: int) -> bool:
+    """True if the tracked roots and their conjugates are ``size`` distinct roots, none near the real axis.
+
+    Complex roots outside the margin are more than 2 ``REAL_AXIS_MARGIN`` |lambda| from every conjugate,
+    so only the tracked (upper) roots need to be compared with each other.
+    """
+    upper, _ = _upper(lam)
+    magnitude = np.maximum(np.abs(upper), 1.0)
+    real = upper.imag <= REAL_ROOT_TOLERANCE * magnitude
+    if np.any(~real & (upper.imag <= REAL_AXIS_MARGIN * magnitude)):
+        return False
+    if np.count_nonzero(real) + 2 * np.count_nonzero(~real) != size:
+        return False
+    distance = np.abs(upper[:, None] - upper[None, :]) / np.maximum(magnitude[:, None], magnitude[None, :])
+    np.fill_diagonal(distance, np.inf)
+    return bool(distance.min(initial=np.inf) > SEPARATION)
+
+
+def _modes(
+    reduced: ReducedDrive, ref: _Reference, lam: Complex, z: Complex, tolerance: float
+) -> ReducedModes:
+    """The point's modes from tracked roots and vectors, by the dense path's filtering and pairing."""
+    d = reduced.rigid
+    upper, lower = _upper(lam)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        top = np.vstack([(ref.free_top @ z) / lam[None, :], ref.top @ z])
+    top[:, lower] = top[:, lower].conj()
+    free = np.eye(reduced.size, d, dtype=complex)
+    roots = np.concatenate([np.zeros(d, dtype=complex), upper])
+    return modes_from_roots(reduced, roots, np.hstack([free, top]), tolerance)
+
+
+def _root_difference(a: Complex, b: Complex) -> float:
+    """Largest relative distance from a root of ``a`` to the nearest root of ``b`` and vice versa [-]."""
+    if a.size != b.size:
+        return np.inf
+    da = np.abs(a[:, None] - b[None, :]) / np.maximum(np.abs(a), 1.0)[:, None]
+    return float(max(da.min(axis=1).max(initial=0.0), da.min(axis=0).max(initial=0.0)))
+
+
+def _predict(history: list[tuple[float, Complex, Complex]], s0: float) -> tuple[Complex, Complex]:
+    """Starting roots and vectors at s0 from the last points of the track.
+
+    Roots: Lagrange extrapolation through the last (up to) three points; vectors: linear extrapolation
+    through the last two (Newton normalizes each vector on its predecessor, so their phases agree).
+    """
+    known = history[-3:]
+    start = np.zeros_like(known[-1][1])
+    for i, (si, li, _) in enumerate(known):
+        weight = np.prod([(s0 - sj) / (si - sj) for j, (sj, _, _) in enumerate(known) if j != i])
+        start = start + weight * li
+    (s1, _, z1), (s2, _, z2) = history[-2:]
+    return start, z2 + (s0 - s2) / (s2 - s1) * (z2 - z1)
+
+
+def _first_guess(ref: _Reference, s0: float, b: float) -> Complex:
+    """First-order perturbation ``mu_j + (T(s0) - diag(mu))_jj`` of the reference roots."""
+    idx = ref.tracked
+    f_diag = np.einsum("ia,ai->i", ref.f_left[idx], ref.f_right[:, idx])
+    w_diag = np.einsum("ia,ai->i", ref.p[idx], ref.qt[:, idx])
+    return ref.mu[idx] - (b - ref.damping) * w_diag - (s0 - ref.creepage) * f_diag
+
+
+def track_line(
+    reduced: ReducedDrive, spin_per_unit: float, creepages: Sequence[float], dampings: Sequence[float]
+) -> tuple[list[ReducedModes], float, int, int]:
+    """Roots along a line of increasing creepage at one speed, by tracking from one decomposition.
+
+    Parameters
+    ----------
+    reduced : ReducedDrive
+    spin_per_unit : float
+        omega_v = omega_0 / (1 + s0) [rad/s] of the line.
+    creepages : sequence of float
+        s0 [-] of the points, increasing.
+    dampings : sequence of float
+        b(s0) per wheel [N m s/rad] at those points.
+
+    Returns
+    -------
+    modes : list of ReducedModes
+    check_error : float
+        Relative root difference at the dense checkpoint (last point) [-].
+    fallbacks : int
+        Points solved densely because tracking was ambiguous.
+    iterations : int
+        Newton steps taken over the line.
+    """
+    factors = _factors(reduced)
+    s_all, b_all = np.asarray(creepages, dtype=float), np.asarray(dampings, dtype=float)
+    tolerance = _tolerance(reduced, factors, spin_per_unit * (1.0 + s_all), b_all)
+
+    def dense(i: int) -> ReducedModes:
+        return reduced_modes(reduced, spin_per_unit * (1.0 + s_all[i]), b_all[i])
+
+    ref = _reference(reduced, factors, spin_per_unit, s_all[0], b_all[0])
+    if ref is None:  # an undamped free motion: the update would move a deflated state
+        return [dense(i) for i in range(s_all.size)], 0.0, s_all.size, 0
+    size = ref.mu.size
+    lam, z = ref.mu[ref.tracked], np.eye(size, dtype=complex)[:, ref.tracked]
+    history = [(ref.creepage, lam, z)]
+    modes = [_modes(reduced, ref, lam, z, tolerance[0])]
+    fallbacks = iterations = 0
+    for i in range(1, s_all.size):
+        s0, b = s_all[i], b_all[i]
+        if len(history) == 1:
+            start, z_start = _first_guess(ref, s0, b), z
+        else:
+            start, z_start = _predict(history, s0)
+        new_lam, new_z, converged, steps = _newton(ref, start, z_start, s0, b)
+        iterations += steps
+        if converged and _unambiguous(new_lam, size):
+            lam, z = new_lam, new_z
+            history = [*history[-2:], (s0, lam, z)]
+        else:  # ambiguous: the brute-force path at this point, and a new reference
+            fallbacks += 1
+            ref = _reference(reduced, factors, spin_per_unit, s0, b)
+            assert ref is not None  # the deflated states do not depend on the point
+            lam, z = ref.mu[ref.tracked], np.eye(size, dtype=complex)[:, ref.tracked]
+            history = [(s0, lam, z)]
+        modes.append(_modes(reduced, ref, lam, z, tolerance[i]))
+    check = 0.0
+    if s_all.size > 1:
+        check = _root_difference(modes[-1].eigenvalues, dense(s_all.size - 1).eigenvalues)
+    return modes, check, fallbacks, iterations
+
+
+def evaluate_line(reduced: ReducedDrive, model: DriveModel, points: Sequence[OperatingPoint]) -> LineResult:
+    """Evaluate operating points that differ only in creepage (one line of a study) by tracking.
+
+    Parameters
+    ----------
+    reduced : ReducedDrive
+    model : DriveModel
+        Model with the creep law and wheel radius of the line (as for
+        :func:`locodrive.studies.reduced.evaluate`).
+    points : sequence of OperatingPoint
+        Same speed and wheel load, distinct creepages in any order (else solved point by point).
+
+    Returns
+    -------
+    LineResult
+        The same quantities as :func:`~locodrive.studies.reduced.evaluate` at every point.
+    """
+    order = np.argsort([p.creepage for p in points], kind="stable")
+    states = [checked_state(reduced, model, points[i]) for i in order]
+    creepages = np.array([s.point.creepage for s in states])
+    dampings = np.array([s.adhesion_damping for s in states])
+    spin = states[0].rotor_speed / (1.0 + creepages[0])
+    check, fallbacks, iterations = np.inf, 0, 0
+    if len(states) >= 2 and np.all(np.diff(creepages) > 0):
+        modes, check, fallbacks, iterations = track_line(reduced, spin, creepages, dampings)
+    if not check <= CHECK_TOLERANCE:  # tracking went wrong somewhere unnoticed: the whole line densely
+        modes = [reduced_modes(reduced, s.rotor_speed, s.adhesion_damping) for s in states]
+        fallbacks = len(states)
+    results: list[ReducedPoint | None] = [None] * len(points)
+    for i, state, mode, record in zip(order, states, modes, _forces(reduced, model, states), strict=True):
+        results[i] = point_result(reduced, state, mode, *record)
+    return LineResult(
+        points=tuple(results),  # type: ignore[arg-type]
+        check_error=check,
+        fallbacks=fallbacks,
+        iterations=iterations,
+    )
+
+
+def _forces(reduced: ReducedDrive, model: DriveModel, states: Sequence[OperatingState]) -> list[tuple]:
+    """``(M0, harmonics, gear forces)`` of every state, the forces solved in one batch."""
+    torques = [nominal_torque_value(model, s) for s in states]
+    harmonics = [harmonics_at(model, s) for s in states]
+    forces = gear_forces(
+        reduced,
+        np.array([s.rotor_speed for s in states]),
+        np.array([s.adhesion_damping for s in states]),
+        np.array([h.frequencies_hz for h in harmonics]),
+        np.array([h.torque_amplitudes(m0) for h, m0 in zip(harmonics, torques, strict=True)]),
+    )
+    return list(zip(torques, harmonics, forces, strict=True))
