@@ -143,6 +143,7 @@ class _Reference:
     qp: Complex  # Q^T[a] * P[:, b] for (a, b) = 00, 01, 10, 11 (4, r)
     f_left: Complex  # omega_v X^-1 [0; U sigma] (r, k)
     f_right: Complex  # V^T [0, I] X (k, r)
+    f_norm: float  # an upper bound of ||F||_2 = ||f_left f_right||_2
     tracked: np.ndarray  # indices of the tracked roots (Im > 0 or real)
     top: Complex  # the displacement rows of the eigenvectors that do not need lambda (m - d, r)
     free_top: (
@@ -196,6 +197,7 @@ def _reference(
     p, qt = np.zeros((mu.size, 2), dtype=complex), np.zeros((2, mu.size), dtype=complex)
     p[:, :nw], qt[:nw] = left[:, :nw], factors.wheels.T @ x_vel
     real = np.abs(mu.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(mu), 1.0)
+    f_right = factors.gyro_right @ x_vel
     return _Reference(
         creepage=s0,
         damping=b,
@@ -204,11 +206,21 @@ def _reference(
         qt=qt,
         qp=np.stack([qt[i] * p[:, j] for i in range(2) for j in range(2)]),
         f_left=left[:, nw:],
-        f_right=factors.gyro_right @ x_vel,
+        f_right=f_right,
+        f_norm=_product_norm(left[:, nw:], f_right),
         tracked=np.flatnonzero(real | (mu.imag > 0)),
         top=x[: m - d],
         free_top=x_vel[:d] * reduced.scale[:d, None],
     )
+
+
+def _product_norm(left: Complex, right: Complex) -> float:
+    """``||left @ right||_2`` (r x k times k x r) from the R factors of two thin QRs, with a margin."""
+    if left.size == 0:
+        return 0.0
+    r_left = np.linalg.qr(left, mode="r")
+    r_right = np.linalg.qr(right.conj().T, mode="r")
+    return float(np.linalg.norm(r_left @ r_right.conj().T, 2)) * (1.0 + 1e-6)
 
 
 def _solve_rank2(ref: _Reference, shift: Complex, db: float, rhs: Complex) -> Complex:
@@ -234,7 +246,12 @@ def _newton(
 ) -> tuple[Complex, Complex, bool, int]:
     """Refine the tracked roots ``lam`` with vectors ``z`` (columns, eigenbasis coordinates) at (s0, b).
 
-    Returns the roots, their vectors (unit 2-norm), whether every root was accepted, and the steps taken.
+    A root is accepted when its residual ``||(T - lambda) z||`` is at most :data:`RESIDUAL_TOLERANCE`
+    times ``max(|lambda|, 1e-2 max|mu|) ||z||``.  After a step the residual is known without computing it:
+    ``M z_new = ds F z + d lambda z``, so ``(T - lambda_new) z_new = (ds F + d lambda)(z - z_new)`` and
+    ``||.|| <= (|ds| ||F||_2 + |d lambda|) ||z - z_new||``; roots whose bound passes are accepted, the
+    others are checked by their computed residual in the next step.  Returns the roots, their vectors
+    (unit 2-norm), whether every root was accepted, and the steps taken.
     """
     ds, db = s0 - ref.creepage, b - ref.damping
     lam, z = lam.copy(), z.copy()
@@ -244,20 +261,26 @@ def _newton(
     for step in range(MAX_ITERATIONS + 1):
         za, la = z[:, active], lam[active]
         fz = ref.f_left @ (ref.f_right @ za)
-        residual = (mu - la) * za - db * (ref.p @ (ref.qt @ za)) - ds * fz
-        bound = RESIDUAL_TOLERANCE * np.maximum(np.abs(la), floor)
-        keep = np.linalg.norm(residual, axis=0) > bound * np.linalg.norm(za, axis=0)
-        if not keep.any():
-            return lam, z / np.linalg.norm(z, axis=0), True, step
-        if step == MAX_ITERATIONS:
-            break
-        active, za, la, fz = active[keep], za[:, keep], la[keep], fz[:, keep]
+        if step > 0:  # the first start is a prediction: step at once
+            residual = (mu - la) * za - db * (ref.p @ (ref.qt @ za)) - ds * fz
+            bound = RESIDUAL_TOLERANCE * np.maximum(np.abs(la), floor)
+            keep = np.linalg.norm(residual, axis=0) > bound * np.linalg.norm(za, axis=0)
+            if not keep.any():
+                break
+            if step == MAX_ITERATIONS:
+                return lam, z / np.linalg.norm(z, axis=0), False, step
+            active, za, la, fz = active[keep], za[:, keep], la[keep], fz[:, keep]
         solved = _solve_rank2(ref, la, db, np.stack([fz, za], axis=1))  # g = M^-1 F z, c = M^-1 z
         w_g, w_c = np.einsum("ij,icj->cj", za.conj(), solved)
         delta = (np.einsum("ij,ij->j", za.conj(), za) - ds * w_g) / w_c
-        z[:, active] = ds * solved[:, 0] + delta * solved[:, 1]
-        lam[active] = la + delta
-    return lam, z / np.linalg.norm(z, axis=0), False, MAX_ITERATIONS
+        new = ds * solved[:, 0] + delta * solved[:, 1]
+        z[:, active], lam[active] = new, la + delta
+        estimate = (abs(ds) * ref.f_norm + np.abs(delta)) * np.linalg.norm(za - new, axis=0)
+        bound = RESIDUAL_TOLERANCE * np.maximum(np.abs(lam[active]), floor)
+        active = active[estimate > bound * np.linalg.norm(new, axis=0)]
+        if active.size == 0:
+            break
+    return lam, z / np.linalg.norm(z, axis=0), True, step + 1
 
 
 def _upper(lam: Complex) -> tuple[Complex, np.ndarray]:
