@@ -86,24 +86,30 @@ def point_rows(ds) -> list[dict]:
     """One record per grid point: axis values, stability, gear-force amplitudes and their frequencies."""
     grid = [d for d in ds["max_real_part_hz"].dims]
     stacked = ds.stack(point=grid)
-    rows = []
     amps = stacked["gear_force_amplitude_n"].transpose("point", "harmonic").values
     freqs = stacked["harmonic_frequency_hz"].transpose("point", "harmonic").values
     damping = stacked["damping_factor"].transpose("point", "mode").values
+    coords = {d: stacked[d].values for d in grid}  # each array read once, not once per point
+    columns = {
+        key: stacked[key].values
+        for key in ("max_real_part_hz", "real_part_tolerance_hz", "unstable", "unstable_mode")
+    }
+    harmonic_hz = ds["harmonic_hz"].values
+    rows = []
     for i in range(stacked.sizes["point"]):
         row = {}
         for d in grid:
-            value = stacked[d].values[i]
+            value = coords[d][i]
             row[d] = value * 3.6 if d == "speed" else (str(value) if d == "rail" else float(value))
         row = {("speed_kmh" if k == "speed" else k): v for k, v in row.items()}
-        row["max_real_part_hz"] = float(stacked["max_real_part_hz"].values[i])
-        row["real_part_tolerance_hz"] = float(stacked["real_part_tolerance_hz"].values[i])
-        row["unstable"] = bool(stacked["unstable"].values[i])
-        row["unstable_mode"] = int(stacked["unstable_mode"].values[i])
+        row["max_real_part_hz"] = float(columns["max_real_part_hz"][i])
+        row["real_part_tolerance_hz"] = float(columns["real_part_tolerance_hz"][i])
+        row["unstable"] = bool(columns["unstable"][i])
+        row["unstable_mode"] = int(columns["unstable_mode"][i])
         row["min_damping_factor"] = float(np.min(damping[i][1:])) if damping.shape[1] > 1 else 0.0
         # column names keep the harmonics of the model's own operating point (Tab. 2 for the 109E);
         # harmonic_K_hz is where harmonic K lies at this point
-        for k, f in enumerate(ds["harmonic_hz"].values):
+        for k, f in enumerate(harmonic_hz):
             row[f"gear_force_{f:g}_hz_n"] = float(amps[i, k])
         for k in range(freqs.shape[1]):
             row[f"harmonic_{k + 1}_hz"] = float(freqs[i, k])
