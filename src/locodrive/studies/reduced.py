@@ -592,13 +592,12 @@ def gear_forces(
 
 def _gear_force_block(reduced: ReducedDrive, spin: Array, b: Array, w: Array, eta: Complex) -> Complex:
     """:func:`gear_forces` for one block: w (P, K) [rad/s]; one batched LU solve per point and harmonic."""
-    f = reduced.force_size
+    f, n = reduced.force_size, reduced.omega2.size
     r, t = slice(0, f), slice(f, None)
-    g, b0, bw = reduced.gyroscopic, reduced.damping, reduced.wheels
-    c_rr = spin[:, None, None] * g[r, r] + b0[r, r] + b[:, None, None] * bw[r, r]
-    c_rt = spin[:, None, None] * g[r, t] + b0[r, t] + b[:, None, None] * bw[r, t]
-    c_tr = spin[:, None, None] * g[t, r] + b0[t, r] + b[:, None, None] * bw[t, r]
-    c_tt = spin[:, None] * np.diag(g)[t] + np.diag(b0)[t] + b[:, None] * np.diag(bw)[t]
+    parts = np.stack([reduced.gyroscopic, reduced.damping, reduced.wheels]).reshape(3, n * n)
+    c = (np.stack([spin, np.ones_like(spin), b], axis=1) @ parts).reshape(-1, n, n)  # C of each point
+    c_rr, c_rt, c_tr = c[:, r, r], c[:, r, t], np.ascontiguousarray(c[:, t, r])
+    c_tt = np.diagonal(c, axis1=1, axis2=2)[:, t]
     w2, p = reduced.omega2, reduced.torque
     ww = w * w
     d_t = w2[t][None, None, :] - ww[:, :, None] + 1j * w[:, :, None] * c_tt[:, None, :]  # (P, K, t)
