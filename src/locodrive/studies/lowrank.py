@@ -258,29 +258,35 @@ def _newton(
     active = np.arange(lam.size)
     floor = 1e-2 * np.max(np.abs(ref.mu))
     mu = ref.mu[:, None]
-    for step in range(MAX_ITERATIONS + 1):
+
+    def unconverged(za: Complex, la: Complex, fz: Complex) -> np.ndarray:
+        residual = (mu - la) * za - db * (ref.p @ (ref.qt @ za)) - ds * fz
+        bound = RESIDUAL_TOLERANCE * np.maximum(np.abs(la), floor)
+        return np.linalg.norm(residual, axis=0) > bound * np.linalg.norm(za, axis=0)
+
+    steps = 0
+    while True:
         za, la = z[:, active], lam[active]
         fz = ref.f_left @ (ref.f_right @ za)
-        if step > 0:  # the first start is a prediction: step at once
-            residual = (mu - la) * za - db * (ref.p @ (ref.qt @ za)) - ds * fz
-            bound = RESIDUAL_TOLERANCE * np.maximum(np.abs(la), floor)
-            keep = np.linalg.norm(residual, axis=0) > bound * np.linalg.norm(za, axis=0)
+        if steps > 0 or MAX_ITERATIONS == 0:  # the first start is a prediction: step at once
+            keep = unconverged(za, la, fz)
             if not keep.any():
                 break
-            if step == MAX_ITERATIONS:
-                return lam, z / np.linalg.norm(z, axis=0), False, step
+            if steps == MAX_ITERATIONS:
+                return lam, z / np.linalg.norm(z, axis=0), False, steps
             active, za, la, fz = active[keep], za[:, keep], la[keep], fz[:, keep]
         solved = _solve_rank2(ref, la, db, np.stack([fz, za], axis=1))  # g = M^-1 F z, c = M^-1 z
         w_g, w_c = np.einsum("ij,icj->cj", za.conj(), solved)
         delta = (np.einsum("ij,ij->j", za.conj(), za) - ds * w_g) / w_c
         new = ds * solved[:, 0] + delta * solved[:, 1]
         z[:, active], lam[active] = new, la + delta
+        steps += 1
         estimate = (abs(ds) * ref.f_norm + np.abs(delta)) * np.linalg.norm(za - new, axis=0)
         bound = RESIDUAL_TOLERANCE * np.maximum(np.abs(lam[active]), floor)
         active = active[estimate > bound * np.linalg.norm(new, axis=0)]
         if active.size == 0:
             break
-    return lam, z / np.linalg.norm(z, axis=0), True, step + 1
+    return lam, z / np.linalg.norm(z, axis=0), True, steps
 
 
 def _upper(lam: Complex) -> tuple[Complex, np.ndarray]:
