@@ -79,6 +79,7 @@ from .reduced import (
     modes_from_roots,
     point_result,
     reduced_modes,
+    velocity_matrix,
 )
 
 #: Lines shorter than this are evaluated point by point (the decomposition would not pay).
@@ -145,6 +146,8 @@ class _Reference:
     f_right: Complex  # V^T [0, I] X (k, r)
     f_norm: float  # an upper bound of ||F||_2 = ||f_left f_right||_2
     tracked: np.ndarray  # indices of the tracked roots (Im > 0 or real)
+    partner: np.ndarray  # conj(X[:, i]) = X[:, partner[i]]: a conjugate root's vector is conj(z)[partner]
+    velocity_inverse: Complex  # X^-1 [0; I] (r, m): the velocity columns of the left vectors
     top: Complex  # the displacement rows of the eigenvectors that do not need lambda (m - d, r)
     free_top: (
         Complex  # velocity rows of the free motions, times S_j: their positions are this / lambda (d, r)
@@ -183,21 +186,21 @@ def _reference(
 ) -> _Reference | None:
     """The decomposition at (s0, b); None if an undamped free motion is deflated (no tracking then)."""
     m, d = reduced.size, reduced.rigid
-    a = first_order_matrix(reduced, spin_v * (1.0 + s0), b)
+    a = first_order_matrix(reduced, velocity_matrix(reduced, spin_v * (1.0 + s0), b, m))
     eig = first_order_eigen(a, d, left=False)
     if np.count_nonzero(eig.tolerance == 0.0) != d:
         return None
     mu, x = eig.eigenvalues[d:], eig.vectors[d:, d:]
     x_vel = x[m - d :]
-    lower = np.hstack([factors.wheels, spin_v * factors.gyro_left])
-    rhs = np.zeros((mu.size, lower.shape[1]), dtype=complex)
-    rhs[m - d :] = lower
-    left = sla.lu_solve(sla.lu_factor(x, check_finite=False), rhs, check_finite=False)
+    unit = np.zeros((mu.size, m), dtype=complex)
+    unit[m - d :] = np.eye(m)
+    velocity_inverse = sla.lu_solve(sla.lu_factor(x, check_finite=False), unit, check_finite=False)
     nw = factors.wheels.shape[1]
     p, qt = np.zeros((mu.size, 2), dtype=complex), np.zeros((2, mu.size), dtype=complex)
-    p[:, :nw], qt[:nw] = left[:, :nw], factors.wheels.T @ x_vel
+    p[:, :nw], qt[:nw] = velocity_inverse @ factors.wheels, factors.wheels.T @ x_vel
+    f_left, f_right = velocity_inverse @ (spin_v * factors.gyro_left), factors.gyro_right @ x_vel
     real = np.abs(mu.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(mu), 1.0)
-    f_right = factors.gyro_right @ x_vel
+    partner = np.argmin(np.abs(mu[:, None] - mu.conj()[None, :]), axis=1)
     return _Reference(
         creepage=s0,
         damping=b,
@@ -205,10 +208,12 @@ def _reference(
         p=p,
         qt=qt,
         qp=np.stack([qt[i] * p[:, j] for i in range(2) for j in range(2)]),
-        f_left=left[:, nw:],
+        f_left=f_left,
         f_right=f_right,
-        f_norm=_product_norm(left[:, nw:], f_right),
+        f_norm=_product_norm(f_left, f_right),
         tracked=np.flatnonzero(real | (mu.imag > 0)),
+        partner=partner,
+        velocity_inverse=velocity_inverse,
         top=x[: m - d],
         free_top=x_vel[:d] * reduced.scale[:d, None],
     )
@@ -314,17 +319,27 @@ def _unambiguous(lam: Complex, size: int) -> bool:
 
 
 def _modes(
-    reduced: ReducedDrive, ref: _Reference, lam: Complex, z: Complex, tolerance: float
+    reduced: ReducedDrive, ref: _Reference, lam: Complex, z: Complex, tolerance: float, velocity: Array
 ) -> ReducedModes:
-    """The point's modes from tracked roots and vectors, by the dense path's filtering and pairing."""
+    """The point's modes from tracked roots and vectors, by the dense path's correction, filter and pairing.
+
+    The left vectors follow from the right ones: with the conjugate roots' vectors ``conj(z)[partner]``
+    the tracked vectors form the complete eigenvector matrix V of T (r x r), and the left vectors' velocity
+    parts are the rows of ``V^-1 X^-1 [0; I]`` (one LU solve).
+    """
     d = reduced.rigid
     upper, lower = _upper(lam)
     with np.errstate(divide="ignore", invalid="ignore"):
         top = np.vstack([(ref.free_top @ z) / lam[None, :], ref.top @ z])
-    top[:, lower] = top[:, lower].conj()
+    real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
+    complete = np.hstack([z, z[:, ~real].conj()[ref.partner]])
+    left = sla.solve(complete, ref.velocity_inverse, check_finite=False)[: lam.size].T
+    top[:, lower], left[:, lower] = top[:, lower].conj(), left[:, lower].conj()
     free = np.eye(reduced.size, d, dtype=complex)
     roots = np.concatenate([np.zeros(d, dtype=complex), upper])
-    return modes_from_roots(reduced, roots, np.hstack([free, top]), tolerance)
+    return modes_from_roots(
+        reduced, velocity, roots, np.hstack([free, top]), np.hstack([np.zeros_like(free), left]), tolerance
+    )
 
 
 def _root_difference(a: Complex, b: Complex) -> float:
@@ -396,7 +411,10 @@ def track_line(
     size = ref.mu.size
     lam, z = ref.mu[ref.tracked], np.eye(size, dtype=complex)[:, ref.tracked]
     history = [(ref.creepage, lam, z)]
-    modes = [_modes(reduced, ref, lam, z, tolerance[0])]
+    def velocity(i: int) -> Array:
+        return velocity_matrix(reduced, spin_per_unit * (1.0 + s_all[i]), b_all[i])
+
+    modes = [_modes(reduced, ref, lam, z, tolerance[0], velocity(0))]
     fallbacks = iterations = 0
     for i in range(1, s_all.size):
         s0, b = s_all[i], b_all[i]
@@ -415,7 +433,7 @@ def track_line(
             assert ref is not None  # the deflated states do not depend on the point
             lam, z = ref.mu[ref.tracked], np.eye(size, dtype=complex)[:, ref.tracked]
             history = [(s0, lam, z)]
-        modes.append(_modes(reduced, ref, lam, z, tolerance[i]))
+        modes.append(_modes(reduced, ref, lam, z, tolerance[i], velocity(i)))
     check = 0.0
     if s_all.size > 1:
         check = _root_difference(modes[-1].eigenvalues, dense(s_all.size - 1).eigenvalues)
