@@ -52,7 +52,8 @@ def test_line_across_the_adhesion_maximum_equals_the_dense_path(model, reduced):
     dense = [evaluate(reduced, model, p) for p in points]
     slopes = [p.state.adhesion_damping for p in dense]
     assert min(slopes) < 0 < max(slopes)  # b changes sign: the line crosses the adhesion maximum
-    assert any(p.max_real_part_hz > 0 for p in dense) and any(p.max_real_part_hz < 0 for p in dense)
+    assert any(p.max_real_part_hz > 0 for p in dense)
+    assert any(p.max_real_part_hz < 0 for p in dense)
     assert result.check_error < EXACT
     assert result.fallbacks < len(points) // 4  # tracked, not solved densely throughout
     assert_same(result.points, dense)
@@ -112,8 +113,10 @@ def test_sweep_tracks_and_records_its_errors(model, tracked_map):
         np.testing.assert_allclose(ds[name], dense[name], rtol=EXACT, atol=EXACT)
     np.testing.assert_allclose(ds["gear_force_amplitude_n"], dense["gear_force_amplitude_n"], rtol=1e-12)
     assert (ds["unstable"] == dense["unstable"]).all()
-    assert ds.attrs["evaluation"] == "lowrank" and dense.attrs["evaluation"] == "dense"
-    assert ds.attrs["lowrank_checked_lines"] == 2 and dense.attrs["lowrank_checked_lines"] == 0
+    assert ds.attrs["evaluation"] == "lowrank"
+    assert dense.attrs["evaluation"] == "dense"
+    assert ds.attrs["lowrank_checked_lines"] == 2
+    assert dense.attrs["lowrank_checked_lines"] == 0
     assert ds.attrs["lowrank_vs_dense_root_error"] < EXACT
     assert ds.attrs["lowrank_vs_dense_gear_force_error"] < 1e-12
     # the reduced model against the full model at the sample points (bound of test_studies_reduced.py)

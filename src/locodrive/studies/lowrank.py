@@ -351,18 +351,16 @@ def _root_difference(a: Complex, b: Complex) -> float:
 
 
 def _predict(history: list[tuple[float, Complex, Complex]], s0: float) -> tuple[Complex, Complex]:
-    """Starting roots and vectors at s0 from the last points of the track.
+    """Starting roots and vectors at s0: Lagrange extrapolation through the last (up to) three points.
 
-    Roots: Lagrange extrapolation through the last (up to) three points; vectors: linear extrapolation
-    through the last two (Newton normalizes each vector on its predecessor, so their phases agree).
+    Newton normalizes each vector on its predecessor, so the phases of a track's vectors agree.
     """
     known = history[-3:]
-    start = np.zeros_like(known[-1][1])
-    for i, (si, li, _) in enumerate(known):
+    lam, z = np.zeros_like(known[-1][1]), np.zeros_like(known[-1][2])
+    for i, (si, li, zi) in enumerate(known):
         weight = np.prod([(s0 - sj) / (si - sj) for j, (sj, _, _) in enumerate(known) if j != i])
-        start = start + weight * li
-    (s1, _, z1), (s2, _, z2) = history[-2:]
-    return start, z2 + (s0 - s2) / (s2 - s1) * (z2 - z1)
+        lam, z = lam + weight * li, z + weight * zi
+    return lam, z
 
 
 def _first_guess(ref: _Reference, s0: float, b: float) -> Complex:
@@ -411,6 +409,7 @@ def track_line(
     size = ref.mu.size
     lam, z = ref.mu[ref.tracked], np.eye(size, dtype=complex)[:, ref.tracked]
     history = [(ref.creepage, lam, z)]
+
     def velocity(i: int) -> Array:
         return velocity_matrix(reduced, spin_per_unit * (1.0 + s_all[i]), b_all[i])
 

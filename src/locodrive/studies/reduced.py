@@ -545,7 +545,7 @@ def gear_force(
 
 
 #: Points per block of :func:`gear_forces` (bounds its work arrays to a few MB).
-_FORCE_BLOCK = 16
+_FORCE_BLOCK = 8
 
 
 def gear_forces(
