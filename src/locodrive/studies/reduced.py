@@ -511,7 +511,8 @@ def gear_force(
     The first ``force_size`` modes are coupled exactly; the higher modes t enter through the Schur
     complement with their diagonal dynamic stiffness ``D_t = omega_t^2 - omega^2 + i omega C_tt``:
     ``(Z_rr + omega^2 C_rt D_t^-1 C_tr) y_r = p_r - i omega C_rt D_t^-1 p_t``,
-    ``y_t = D_t^-1 (p_t - i omega C_tr y_r)``; one batched ``scipy.linalg.solve`` for all harmonics.
+    ``y_t = D_t^-1 (p_t - i omega C_tr y_r)``; solved through the transposed system for the mesh row
+    (:func:`gear_forces`, one batched LU per harmonic).
 
     Parameters
     ----------
@@ -545,7 +546,7 @@ def gear_force(
 
 
 #: Points per block of :func:`gear_forces` (bounds its work arrays to a few MB).
-_FORCE_BLOCK = 8
+_FORCE_BLOCK = 2
 
 
 def gear_forces(
@@ -591,38 +592,40 @@ def gear_forces(
 
 
 def _gear_force_block(reduced: ReducedDrive, spin: Array, b: Array, w: Array, eta: Complex) -> Complex:
-    """:func:`gear_forces` for one block: w (P, K) [rad/s]; one batched LU solve per point and harmonic."""
+    """:func:`gear_forces` for one block: w (P, K) [rad/s]; one batched LU solve per point and harmonic.
+
+    Only the mesh deformation ``d_n = m_r^T y_r + m_t^T y_t`` is wanted, so the transposed system is
+    solved: with ``g = m_r - i omega C_tr^T D_t^-1 m_t``, ``d_n = u^T rhs + m_t^T D_t^-1 p_t`` where
+    ``Z^T u = g`` and ``Z = Z_rr + omega^2 C_rt D_t^-1 C_tr`` (the same Schur complement).  ``Z^T`` comes out
+    of one real matrix product in complex layout: ``S^T = C_tr^T (w D_t^-1 C_rt^T)`` with the complex
+    right factor read as interleaved real columns.
+    """
     f, n = reduced.force_size, reduced.omega2.size
     r, t = slice(0, f), slice(f, None)
     parts = np.stack([reduced.gyroscopic, reduced.damping, reduced.wheels]).reshape(3, n * n)
     c = (np.stack([spin, np.ones_like(spin), b], axis=1) @ parts).reshape(-1, n, n)  # C of each point
-    c_rr, c_rt, c_tr = c[:, r, r], c[:, r, t], np.ascontiguousarray(c[:, t, r])
+    c_rr, c_rt, c_tr = c[:, r, r], c[:, r, t], c[:, t, r]
     c_tt = np.diagonal(c, axis1=1, axis2=2)[:, t]
-    w2, p = reduced.omega2, reduced.torque
+    w2, p, mesh = reduced.omega2, reduced.torque, reduced.mesh
     ww = w * w
     d_t = w2[t][None, None, :] - ww[:, :, None] + 1j * w[:, :, None] * c_tt[:, None, :]  # (P, K, t)
     inv_d = 1.0 / d_t
-    # Schur complement w^2 C_rt D_t^-1 C_tr of all harmonics of a point in one real matrix product
-    weight = ww[:, :, None] * inv_d  # (P, K, t)
-    n_p, n_k = w.shape
-    scaled = np.empty((n_p, n_k, 2, f, c_rt.shape[2]))
-    np.multiply(c_rt[:, None], weight.real[:, :, None, :], out=scaled[:, :, 0])
-    np.multiply(c_rt[:, None], weight.imag[:, :, None, :], out=scaled[:, :, 1])
-    schur = (scaled.reshape(n_p, 2 * n_k * f, -1) @ c_tr).reshape(n_p, n_k, 2, f, f)
-    z = np.empty((n_p, n_k, f, f), dtype=complex)
-    z.real = schur[:, :, 0]
-    z.imag = schur[:, :, 1] + w[:, :, None, None] * c_rr[:, None]
+    c_rt_t = np.ascontiguousarray(c_rt.transpose(0, 2, 1))  # C_rt^T (P, t, f)
+    right = np.multiply((ww[:, :, None] * inv_d)[:, :, :, None], c_rt_t[:, None], order="C")  # (P, K, t, f)
+    left_factor = np.ascontiguousarray(c_tr.transpose(0, 2, 1))[:, None]  # C_tr^T (P, 1, f, t)
+    z = (left_factor @ right.view(float)).view(complex)  # S^T (P, K, f, f)
+    z.imag += w[:, :, None, None] * c_rr.transpose(0, 2, 1)[:, None]
     index = np.arange(f)
     z.real[:, :, index, index] += w2[r][None, None, :] - ww[:, :, None]
+    g = mesh[r][None, None, :] - 1j * w[:, :, None] * np.einsum("ptr,pkt->pkr", c_tr, inv_d * mesh[t])
     rhs = p[r][None, None, :] - 1j * w[:, :, None] * np.einsum("prt,pkt->pkr", c_rt, inv_d * p[t])
     try:
-        y_r = np.linalg.solve(z, rhs[..., None])[..., 0]
+        u = np.linalg.solve(z, g[..., None])[..., 0]
     except np.linalg.LinAlgError:
         raise AnalysisError(
             "a harmonic coincides with an undamped natural frequency (singular dynamic stiffness)"
         ) from None
-    y_t = (p[t][None, None, :] - 1j * w[:, :, None] * np.einsum("ptr,pkr->pkt", c_tr, y_r)) * inv_d
-    d_n = y_r @ reduced.mesh[r] + y_t @ reduced.mesh[t]
+    d_n = np.einsum("pkr,pkr->pk", u, rhs) + inv_d @ (mesh[t] * p[t])
     return eta * (reduced.mesh_spring + 1j * w * reduced.mesh_dashpot) * d_n
 
 
