@@ -545,7 +545,7 @@ def gear_force(
     return forces[0]
 
 
-#: Points per block of :func:`gear_forces` (bounds its work arrays to a few MB).
+#: Points per block of :func:`gear_forces`: small blocks keep the work arrays in cache (measured fastest).
 _FORCE_BLOCK = 2
 
 
