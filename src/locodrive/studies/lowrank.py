@@ -35,7 +35,8 @@ Safeguards, at every point: every root converges within :data:`MAX_ITERATIONS`; 
 the complex conjugates of the complex ones number 2m (minus the deflated ones) and are pairwise separated
 by more than :data:`SEPARATION` relative (no two tracks ended on one root, so none is missing); no complex
 root lies within :data:`REAL_AXIS_MARGIN` of the real axis (a complex pair about to split into two real
-roots, or two real roots about to merge).  If any fails, the point is solved by a dense eigen-solution (the
+roots, or two real roots about to merge); the tracked vectors are independent (the solve for the left
+vectors succeeds).  If any fails, the point is solved by a dense eigen-solution (the
 brute-force path) and becomes the new reference.  Checkpoint: the last point of every line is solved
 densely as well; the largest relative difference of its roots is returned (``check_error``) and, if it
 exceeds :data:`CHECK_TOLERANCE`, the whole line is recomputed densely.
@@ -333,7 +334,7 @@ def _modes(
         top = np.vstack([(ref.free_top @ z) / lam[None, :], ref.top @ z])
     real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
     complete = np.hstack([z, z[:, ~real].conj()[ref.partner]])
-    left = sla.solve(complete, ref.velocity_inverse, check_finite=False)[: lam.size].T
+    left = np.linalg.solve(complete, ref.velocity_inverse)[: lam.size].T  # LinAlgError if singular
     top[:, lower], left[:, lower] = top[:, lower].conj(), left[:, lower].conj()
     free = np.eye(reduced.size, d, dtype=complex)
     roots = np.concatenate([np.zeros(d, dtype=complex), upper])
@@ -423,7 +424,13 @@ def track_line(
             start, z_start = _predict(history, s0)
         new_lam, new_z, converged, steps = _newton(ref, start, z_start, s0, b)
         iterations += steps
-        if converged and _unambiguous(new_lam, size):
+        accepted = converged and _unambiguous(new_lam, size)
+        if accepted:
+            try:
+                point = _modes(reduced, ref, new_lam, new_z, tolerance[i], velocity(i))
+            except np.linalg.LinAlgError:  # the tracked vectors are dependent: ambiguous as well
+                accepted = False
+        if accepted:
             lam, z = new_lam, new_z
             history = [*history[-2:], (s0, lam, z)]
         else:  # ambiguous: the brute-force path at this point, and a new reference
@@ -432,7 +439,8 @@ def track_line(
             assert ref is not None  # the deflated states do not depend on the point
             lam, z = ref.mu[ref.tracked], np.eye(size, dtype=complex)[:, ref.tracked]
             history = [(s0, lam, z)]
-        modes.append(_modes(reduced, ref, lam, z, tolerance[i], velocity(i)))
+            point = _modes(reduced, ref, lam, z, tolerance[i], velocity(i))
+        modes.append(point)
     check = 0.0
     if s_all.size > 1:
         check = _root_difference(modes[-1].eigenvalues, dense(s_all.size - 1).eigenvalues)
