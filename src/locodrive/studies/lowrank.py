@@ -41,15 +41,19 @@ brute-force path) and becomes the new reference.  Checkpoint: the last point of 
 densely as well; the largest relative difference of its roots is returned (``check_error``) and, if it
 exceeds :data:`CHECK_TOLERANCE`, the whole line is recomputed densely.
 
-Shapes and pairing.  The displacement rows of the eigenvectors follow from the tracked vectors in one
-product per point; the roots are paired with the conservative modes by the same function as the dense
-path (:func:`locodrive.studies.reduced.modes_from_roots`), so the identity of a mode is decided the same
-way on both paths.
+Shapes, root correction and pairing.  The displacement rows of the eigenvectors follow from the tracked
+vectors in one product per point.  The reduced model corrects each root for the coupling to the truncated
+modes (:func:`locodrive.studies.reduced.refine_roots`), which needs the left vectors: with the conjugate
+roots' vectors ``conj(z)[partner]`` (exact for the real matrix A) the tracked vectors form the complete
+eigenvector matrix V of T, and the velocity parts of the left vectors are the rows of
+``V^-1 X^-1 [0; I]`` (one LU solve per point).  Correction, filtering and pairing with the conservative
+modes are then the dense path's own (:func:`locodrive.studies.reduced.modes_from_roots`), so a mode is
+identified the same way on both paths.
 
 Gear forces.  The harmonics' frequencies differ per point (laws of the rotor speed), so no factorization at
 a fixed frequency can be shared along a line; a Woodbury update of the line's decomposition would need the
 complete s0-dependent update, of rank 2 + 66 on the 127 modes the forces need, and coupling only the 58
-eigen-basis modes is 1e-4 off the full model.  The forces of all points of a line are therefore solved
+eigen-basis modes is 9e-5 off the full model.  The forces of all points of a line are therefore solved
 directly in one batch (:func:`locodrive.studies.reduced.gear_forces`, the arithmetic of the dense path).
 
 Used by :mod:`locodrive.studies.engine` for every line of at least :data:`MIN_LINE` points.
