@@ -153,10 +153,8 @@ class _Reference:
     tracked: np.ndarray  # indices of the tracked roots (Im > 0 or real)
     partner: np.ndarray  # conj(X[:, i]) = X[:, partner[i]]: a conjugate root's vector is conj(z)[partner]
     velocity_inverse: Complex  # X^-1 [0; I] (r, m): the velocity columns of the left vectors
-    top: Complex  # the displacement rows of the eigenvectors that do not need lambda (m - d, r)
-    free_top: (
-        Complex  # velocity rows of the free motions, times S_j: their positions are this / lambda (d, r)
-    )
+    top: Complex  # position rows of X that are not deflated (m - d, r)
+    free_top: Complex  # S_j times the free motions' velocity rows: their positions are this / lambda (d, r)
 
 
 def _factors(reduced: ReducedDrive) -> _Factors:
