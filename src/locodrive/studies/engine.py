@@ -10,6 +10,10 @@ on the executor, evaluates every chunk with :func:`evaluate_chunk` (reduced mode
 - on an existing Dask distributed cluster (``scheduler="tcp://host:8786"`` or a ``distributed.Client``).
 
 The arithmetic of a chunk is the same wherever it runs, so the results are identical (bit for bit).
+With ``Settings.method="lowrank"`` (the default) the points of a chunk that differ only in creepage are
+evaluated as one tracked line (:mod:`locodrive.studies.lowrank`); callers keep lines whole in a chunk
+(``line=`` of :func:`run_points`).  Each process builds a reduced model once per model variant and
+reuses it for all its chunks (:func:`reduced_for`, a small per-process cache).
 
 Resume.  With ``store=DIR`` every finished chunk is saved atomically as ``DIR/chunk-NNNNN.npz`` and
 recorded with its checksum in ``DIR/manifest.json`` under a key that hashes the model, the points, the
