@@ -414,13 +414,20 @@ def refine_roots(
         return roots
     lam2 = roots * roots
     d_t = lam2[None, :] + roots[None, :] * np.diag(velocity)[t][:, None] + reduced.omega2[t][:, None]
-    coupling = np.einsum("tk,tk->k", velocity[r, t].T @ left, (velocity[t, r] @ right) / d_t)
+    coupling = np.einsum(
+        "tk,tk->k", _real_times(velocity[r, t].T, left), _real_times(velocity[t, r], right) / d_t
+    )
     slope = 2.0 * roots * np.einsum("ik,ik->k", left, right) + np.einsum(
-        "ik,ik->k", left, velocity[r, r] @ right
+        "ik,ik->k", left, _real_times(velocity[r, r], right)
     )
     with np.errstate(divide="ignore", invalid="ignore"):
         step = np.where(slope != 0.0, lam2 * coupling / slope, 0.0)
     return roots + step
+
+
+def _real_times(a: Array, z: Complex) -> Complex:
+    """``a @ z`` for real a and complex z as two real products (numpy would promote a to complex)."""
+    return a @ z.real + 1j * (a @ z.imag)
 
 
 def first_order_matrix(reduced: ReducedDrive, velocity: Array) -> Array:
