@@ -51,6 +51,11 @@ def _cells(report) -> list:
 
 
 def main() -> None:
+    from locodrive.report.background import idle_cores
+
+    idle = idle_cores()
+    busy = "" if idle >= 1.5 else "(< 1.5: both runs in one process)"
+    print(f"idle cores by the load average: {idle:.2f}", busy)
     with tempfile.TemporaryDirectory() as tmp:
         base = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tmp)
         runs = {}

@@ -7,6 +7,7 @@ import os
 import pytest
 
 import locodrive as ld
+from locodrive.report import background
 from locodrive.report.background import start_studies
 
 
@@ -25,7 +26,14 @@ def model():
     return ld.builtin_model()
 
 
-def test_worker_result_equals_the_in_process_result(model):
+@pytest.fixture
+def two_idle_cores(monkeypatch):
+    """The worker path whatever the machine's load (the decision itself is tested below)."""
+    monkeypatch.setattr(background, "_cores", lambda: 2)
+    monkeypatch.setattr(background, "idle_cores", lambda: 2.0)
+
+
+def test_worker_result_equals_the_in_process_result(model, two_idle_cores):
     point = ld.OperatingPoint(creepage=0.003, speed=30.0, wheel_load=1e5)
     here, there = {}, {}
     local = start_studies(small_study, model, point, parallel=False).result(here)
@@ -33,8 +41,7 @@ def test_worker_result_equals_the_in_process_result(model):
     assert here == there == {"study.csv": f"0.003,{model.name}\n"}
     assert {k: v for k, v in local.items() if k != "pid"} == {k: v for k, v in remote.items() if k != "pid"}
     assert local["pid"] == os.getpid()
-    if len(os.sched_getaffinity(0)) > 1:  # with one core the studies stay in this process
-        assert remote["pid"] != os.getpid()
+    assert remote["pid"] != os.getpid()
 
 
 def test_a_local_function_runs_in_this_process(model):
@@ -44,7 +51,16 @@ def test_a_local_function_runs_in_this_process(model):
     assert start_studies(local_study, model, model.operating_point).result({}) == os.getpid()
 
 
-def test_errors_of_the_worker_reach_the_caller(model):
+def test_errors_of_the_worker_reach_the_caller(model, two_idle_cores):
     pending = start_studies(failing_study, model, model.operating_point, parallel=True)
     with pytest.raises(ld.ModelError, match="creepage"):
         pending.result({})
+
+
+def test_busy_or_single_core_machines_keep_the_studies_here(model, monkeypatch):
+    monkeypatch.setattr(background, "_cores", lambda: 2)
+    monkeypatch.setattr(background, "idle_cores", lambda: 0.8)  # one of two cores taken
+    assert start_studies(small_study, model, model.operating_point).future is None
+    monkeypatch.setattr(background, "_cores", lambda: 1)
+    monkeypatch.setattr(background, "idle_cores", lambda: 1.0)
+    assert start_studies(small_study, model, model.operating_point).future is None

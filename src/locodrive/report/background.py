@@ -3,12 +3,14 @@
 What it is.  ``locodrive report`` spends about half of its time in the operating-range studies (Campbell
 diagram, stability map, transient loads, their figures) and the other half in the modal analysis, the
 forced responses and their figures; the two halves share nothing but the model.  On a machine with two or
-more cores :func:`start_studies` runs the studies in one worker process (``spawn``: a fresh interpreter,
+more cores, of which at least one and a half are idle by the load average, :func:`start_studies` runs
+the studies in one worker process (``spawn``: a fresh interpreter,
 no state inherited from this one, so a calling script needs the ``__main__`` guard, as for the sweeps'
 local workers) and :meth:`PendingStudies.result` collects their sections and data
-files; with one core, or when the studies callable cannot be sent to another process, they run in this
-process when collected.  Either way the results are the same numbers: the worker runs the same code on the
-same model, with one BLAS thread as the studies always do.
+files; with one core, on a busy machine (measured: with one of two cores taken by another job the two
+processes take longer than one), or when the studies callable cannot be sent to another process, they run
+in this process when collected.  Either way the results are the same numbers: the worker runs the same
+code on the same model, with one BLAS thread as the studies always do.
 
 The worker writes no file: its sections come back through the pipe and the report is written by the
 caller alone, atomically (:mod:`locodrive.report.write`), so a kill leaves no half-written output.  Used
@@ -41,6 +43,14 @@ def _cores() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         return os.cpu_count() or 1
+
+
+def idle_cores() -> float:
+    """Cores not used by runnable processes, from the 1-minute load average (all cores if unknown)."""
+    try:
+        return _cores() - os.getloadavg()[0]
+    except OSError:
+        return float(_cores())
 
 
 @dataclass
@@ -86,7 +96,8 @@ def start_studies(
         False runs them in this process.
     """
     pending = PendingStudies(studies, model, point)
-    if not parallel or _cores() < 2:
+    # a second process pays only with a core to itself; on a busy machine it slows both halves down
+    if not parallel or _cores() < 2 or idle_cores() < 1.5:
         return pending
     try:
         pickle.dumps((studies, model, point))
