@@ -8,9 +8,14 @@ parameter touches (by re-assembling the drive with the parameter changed and com
 component), computes its matrix parts from two re-assemblies and checks the affinity numerically at a
 third value.  A parameter that fails the check (a geometry value such as a block height or a helix
 angle), and every affine parameter touching a component that such a parameter touches, is *rebuilt*:
-:meth:`FastModel.matrices` then re-assembles the drive for them (about 10 ms) and adds only the affine
-parts of the others.  With affine parameters alone an evaluation costs one weighted sum of precomputed
-matrices (well under a millisecond for the 109E) instead of re-reading the model document.
+:meth:`FastModel.matrices` then rebuilds the drive for them and adds only the affine parts of the
+others.  When every component the rebuilt parameters touch belongs to a family with a builder of its
+own (:data:`COMPONENT_FAMILIES`: the gear mesh; the stator body and its silent blocks), only those
+components are rebuilt from the re-read model (about 1.5 ms for the 109E) and added to the fixed
+matrices of all the others; otherwise the whole drive is re-assembled (about 5 ms).  The component
+rebuild is checked against the full re-assembly at the check value and not used when they differ.
+With affine parameters alone an evaluation costs one weighted sum of precomputed matrices (well under
+a millisecond for the 109E) instead of re-reading the model document.
 
 Used by :mod:`locodrive.calibration.update` (the local fit, whose Jacobian uses the exact parts) and
 :mod:`locodrive.calibration.search` (the global search).
@@ -18,17 +23,22 @@ Used by :mod:`locodrive.calibration.update` (the local fit, whose Jacobian uses 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
 
 from ..analysis.eigen import ConservativeModes, rigid_motions
-from ..component import Array
+from ..component import Array, Component
 from ..dofs import DofSet
-from ..system import LinearSystem
+from ..drive.build import DriveLayout, mesh_component, stator_components
+from ..drive.model import DriveModel
+from ..drive.system import DriveSystem, apply_damping
+from ..modelfile import model_from_data
+from ..system import LinearSystem, linear_system
 from .pairing import group_stiffness
-from .paths import get_value, with_value
+from .paths import get_value, with_value, with_values
 from .sensitivity import drive_from_data
 
 #: Relative steps of the affinity check: the parts come from +STEP, the check from -STEP / 2.
@@ -64,8 +74,77 @@ class ParameterPart:
     groups: dict[str, Array]
 
 
+#: Builders of component families that can be rebuilt without the rest of the drive:
+#: ``builder(model, layout, flank)`` returns the family's components (the gear mesh, whose matrices
+#: depend on the helix angle through the tooth normal and the pitch radii; the stator body and its
+#: silent blocks, whose matrices depend on the block positions).
+COMPONENT_FAMILIES: tuple[Callable[[DriveModel, DriveLayout, int], list[Component]], ...] = (
+    lambda model, layout, flank: [mesh_component(model, layout, flank)],
+    lambda model, layout, flank: stator_components(model, layout),
+)
+
+
 def _system(data: dict, damping: str) -> LinearSystem:
     return drive_from_data(data, damping).system
+
+
+@dataclass(frozen=True, slots=True)
+class _ComponentRebuild:
+    """Rebuilds the named components of a drive document alone; ``fixed``: the matrices of all others.
+
+    The components are built from the re-read model as :func:`locodrive.drive.system.drive_system`
+    builds them; :func:`fast_model` uses the rebuild only where it reproduces the full re-assembly.
+    """
+
+    names: tuple[str, ...]
+    families: tuple[int, ...]
+    fixed: Matrices
+    dofs: DofSet
+    layout: DriveLayout
+    flank: int
+    spin_speed: float
+    group_names: tuple[str, ...]
+    damping: str
+
+    def matrices(self, data: dict) -> Matrices:
+        """M, K, C and the group stiffnesses of the document ``data``."""
+        model = apply_damping(model_from_data(data, check_mass=False), self.damping)  # type: ignore[arg-type]
+        built = [
+            c
+            for family in self.families
+            for c in COMPONENT_FAMILIES[family](model, self.layout, self.flank)
+            if c.name in self.names
+        ]
+        return _plus(
+            self.fixed, _matrices(linear_system(built, self.dofs, self.spin_speed), self.group_names), 1.0
+        )
+
+
+def _component_rebuild(
+    drive: DriveSystem, names: set[str], groups: tuple[str, ...], damping: str
+) -> _ComponentRebuild | None:
+    """A rebuild of the components ``names`` alone, or None when one of them has no builder."""
+    model, layout, flank = drive.structure.model, drive.structure.layout, drive.structure.flank
+    families = {}
+    for i, family in enumerate(COMPONENT_FAMILIES):
+        for c in family(model, layout, flank):
+            families.setdefault(c.name, i)
+    if not names or not names.issubset(families):
+        return None
+    system = drive.system
+    others = [c for c in system.components if c.name not in names]
+    fixed = _matrices(linear_system(others, system.dofs, system.spin_speed), groups)
+    return _ComponentRebuild(
+        names=tuple(sorted(names)),
+        families=tuple(sorted({families[n] for n in names})),
+        fixed=fixed,
+        dofs=system.dofs,
+        layout=drive.structure.layout,
+        flank=drive.structure.flank,
+        spin_speed=system.spin_speed,
+        group_names=groups,
+        damping=damping,
+    )
 
 
 def _matrices(system: LinearSystem, groups: tuple[str, ...]) -> Matrices:
@@ -166,6 +245,7 @@ class FastModel:
     stack: _Stack
     free: Array
     damping: str = "paper"
+    rebuild: _ComponentRebuild | None = None
 
     @property
     def paths(self) -> tuple[str, ...]:
@@ -184,11 +264,8 @@ class FastModel:
 
     def document(self, values: Array) -> dict:
         """The model document with the parameters set to ``values`` [SI]."""
-        doc = self.data
-        for part, v in zip(self.parts, values, strict=True):
-            if v != part.base:
-                doc = with_value(doc, part.path, float(v))
-        return doc
+        changed = {p.path: float(v) for p, v in zip(self.parts, values, strict=True) if v != p.base}
+        return with_values(self.data, changed) if changed else self.data
 
     def matrices(self, values: Array) -> Matrices:
         """M, K, C and the group stiffnesses at ``values`` [SI], exact (see the module docstring)."""
@@ -196,10 +273,11 @@ class FastModel:
         current = self.base
         rebuilt = [i for i, p in enumerate(self.parts) if p.rebuilt]
         if any(values[i] != self.parts[i].base for i in rebuilt):
-            doc = self.data
-            for i in rebuilt:
-                doc = with_value(doc, self.parts[i].path, float(values[i]))
-            current = _matrices(_system(doc, self.damping), self.group_names)
+            doc = with_values(self.data, {self.parts[i].path: float(values[i]) for i in rebuilt})
+            if self.rebuild is not None:
+                current = self.rebuild.matrices(doc)
+            else:
+                current = _matrices(_system(doc, self.damping), self.group_names)
         amounts = (values - self.values)[list(self.stack.rows)]
         out = {}
         for name, matrix in _named(current).items():
@@ -275,7 +353,8 @@ def fast_model(
     -------
     FastModel
     """
-    base_system = _system(data, damping)
+    base_drive = drive_from_data(data, damping)
+    base_system = base_drive.system
     base = _matrices(base_system, groups)
     parts = []
     for path in paths:
@@ -287,6 +366,9 @@ def fast_model(
         affine = _agrees(_plus(base, part, -value * STEP / 2), check)
         parts.append((path, value, affine, touched, part))
     geometry = {name for _, _, affine, touched, _ in parts if not affine for name in touched}
+    rebuild = _component_rebuild(base_drive, geometry, groups, damping)
+    if rebuild is not None and not _rebuild_agrees(rebuild, data, parts, groups, damping):
+        rebuild = None
     out = []
     for path, value, affine, touched, part in parts:
         rebuilt = not affine or bool(geometry.intersection(touched))
@@ -312,4 +394,17 @@ def fast_model(
         stack=_stack(out),
         free=rigid_motions(base_system),
         damping=damping,
+        rebuild=rebuild,
     )
+
+
+def _rebuild_agrees(
+    rebuild: _ComponentRebuild, data: dict, parts: list, groups: tuple[str, ...], damping: str
+) -> bool:
+    """Whether the component rebuild reproduces the full re-assembly with the geometry values changed."""
+    doc = data
+    for path, value, affine, _, _ in parts:
+        if not affine:
+            doc = with_value(doc, path, value * (1 - STEP / 2))
+    full = _matrices(_system(doc, damping), groups)
+    return _agrees(rebuild.matrices(doc), full)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -127,9 +128,29 @@ def with_value(data: dict, path: str, si: float) -> dict:
     A ``[*]`` path addressing several entries scales them all by the same factor ``si / first``: entries
     of equal value all become ``si``, entries that differ keep their ratios (one parameter, one factor).
     """
-    out = copy.deepcopy(data)
+    return with_values(data, {path: si})
+
+
+def with_values(data: dict, values: Mapping[str, float]) -> dict:
+    """A copy of ``data`` with each path of ``values`` set as :func:`with_value` sets one.
+
+    Only the top-level tables that the paths address are copied (deeply); the others are shared with
+    ``data``, which is never modified.
+    """
+    out = dict(data)
+    for key in {_top_level(path) for path in values} & data.keys():
+        out[key] = copy.deepcopy(data[key])
+    for path, si in values.items():
+        _set_value(out, get_value(data, path), path, si)
+    return out
+
+
+def _top_level(path: str) -> str:
+    return str(_tokens(path)[0])  # _tokens checks that a path starts with a name
+
+
+def _set_value(out: dict, first: float, path: str, si: float) -> None:
     locations = locate(out, path)
-    first = get_value(data, path)
     for loc in locations:
         entry = loc.table[loc.key]
         annotated = isinstance(entry, dict) and "value" in entry
@@ -145,7 +166,6 @@ def with_value(data: dict, path: str, si: float) -> dict:
             continue
         parent = _element(value, loc.indices[:-1], path)
         parent[loc.indices[-1]] = _from_si(parent[loc.indices[-1]], unit, target)
-    return out
 
 
 def ratios(data: dict, path: str) -> list[float]:

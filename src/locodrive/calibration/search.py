@@ -35,6 +35,8 @@ from .targets import CalibrationTarget
 
 #: Number of lowest modes the rows are paired among.
 SEARCH_MODES = 24
+#: Relative fall of the best objective below which a run of generations counts as a stall.
+STALL_TOLERANCE = 1e-3
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,6 +51,7 @@ class SearchResult:
     evaluations: int
     generations: int
     seed: int
+    stalled: bool = False
 
 
 class CharacterObjective:
@@ -137,21 +140,33 @@ def _pool(objective: CharacterObjective, workers: int) -> _InstalledObjective | 
 
 
 class _Progress:
-    """Generation counter and tqdm bar on stderr (``callback`` of differential evolution)."""
+    """Generation counter, stall test and tqdm bar on stderr (``callback`` of differential evolution).
 
-    def __init__(self, total: int, show: bool) -> None:
+    The search stops (the callback returns True) when the best objective has not fallen by more than
+    ``STALL_TOLERANCE`` (relative) over the last ``stall`` generations.
+    """
+
+    def __init__(self, total: int, show: bool, stall: int = 0) -> None:
         self.generations = 0
+        self.stall = stall
+        self.best: list[float] = []
+        self.stalled = False
         self.bar = None
         if show:
             from tqdm import tqdm
 
             self.bar = tqdm(total=total, desc="global search", unit="gen", file=sys.stderr, leave=False)
 
-    def __call__(self, intermediate_result) -> None:
+    def __call__(self, intermediate_result) -> bool:
         self.generations += 1
+        self.best.append(float(intermediate_result.fun))
         if self.bar is not None:
             self.bar.set_postfix(J=f"{intermediate_result.fun:.3g}", refresh=False)
             self.bar.update(1)
+        if self.stall and len(self.best) > self.stall:
+            before = self.best[-self.stall - 1]
+            self.stalled = before - self.best[-1] <= STALL_TOLERANCE * abs(before)
+        return self.stalled
 
     def close(self) -> None:
         if self.bar is not None:
@@ -166,6 +181,7 @@ def global_search(
     workers: int = 1,
     progress: bool = False,
     start: Array | None = None,
+    stall: int = 0,
 ) -> SearchResult:
     """Differential evolution of ``objective`` over the bounds in ``ln(p / prior)``.
 
@@ -184,9 +200,12 @@ def global_search(
         Show a progress bar on stderr.
     start : ndarray, optional
         A point placed into the initial population (for instance the priors, x = 0).
+    stall : int
+        Stop early when the best objective has fallen by no more than ``STALL_TOLERANCE`` (relative)
+        over this many generations (0: run all ``generations``).
     """
     target = objective.target
-    bounds = [(np.log(p.lower / p.prior), np.log(p.upper / p.prior)) for p in target.parameters]
+    bounds = [p.log_bounds for p in target.parameters]
     size = population * len(bounds)
     rng = np.random.default_rng(seed)
     lo, hi = np.array(bounds).T
@@ -197,7 +216,7 @@ def global_search(
     init = lo + (hi - lo) * strata / size
     if start is not None:
         init[0] = np.clip(start, lo, hi)
-    bar = _Progress(generations, progress)
+    bar = _Progress(generations, progress, stall)
     pool = _pool(objective, workers)
     try:
         from scipy.optimize import differential_evolution  # slow to import: only where used
@@ -232,4 +251,5 @@ def global_search(
         evaluations=int(result.nfev),
         generations=bar.generations,
         seed=seed,
+        stalled=bar.stalled,
     )

@@ -84,6 +84,13 @@ class UncertainParameter:
     upper: float
     sigma: float
 
+    @property
+    def log_bounds(self) -> tuple[float, float]:
+        """Bounds of ``x = ln(p / prior)`` (ordered; a negative parameter, such as a coordinate of a
+        position, keeps its sign: ``p / prior > 0`` inside its bounds)."""
+        a, b = math.log(self.lower / self.prior), math.log(self.upper / self.prior)
+        return (min(a, b), max(a, b))
+
 
 @dataclass(frozen=True, slots=True)
 class CalibrationTarget:
@@ -202,8 +209,12 @@ def _parameter(r: Reader, model_data: dict, dimensions: dict[str, str]) -> Uncer
     lower, upper = (_any_si(b, unit, f"{r._at('bounds')}[{i}]", dimension) for i, b in enumerate(bounds_raw))
     sigma = r.quantity("sigma", "dimensionless", default=1.0, positive=True)
     r.finish()
-    if not (0 < lower < upper):
-        raise ModelError(r._at("bounds"), bounds_raw, "0 < lower < upper (parameters are fitted in ln p)")
+    if not (0 < lower < upper or lower < upper < 0):
+        raise ModelError(
+            r._at("bounds"),
+            bounds_raw,
+            "0 < lower < upper or lower < upper < 0 (parameters are fitted in ln p)",
+        )
     if not (lower <= prior <= upper):
         raise ModelError(r._at("prior"), prior, f"a prior inside the bounds [{lower:g}, {upper:g}]")
     return UncertainParameter(path=path, prior=prior, lower=lower, upper=upper, sigma=sigma)

@@ -261,6 +261,7 @@ def calibrate(
     population: int = 10,
     workers: int = 1,
     progress: bool = False,
+    stall: int = 0,
 ) -> CalibrationResult:
     """Fit the target's parameters of the model document ``data`` (never modified).
 
@@ -278,7 +279,7 @@ def calibrate(
     start : {"priors", "model"}
         Start of the local fit (and a member of the global search's initial population): the target's
         priors (x = 0) or the model document's own values.
-    seed, generations, population, workers, progress
+    seed, generations, population, workers, progress, stall
         Of the global search (:func:`.search.global_search`).
     """
     if search not in ("local", "global"):
@@ -286,8 +287,7 @@ def calibrate(
     if start not in ("priors", "model"):
         raise ModelError("start", start, "'priors' or 'model'")
     problem = _Problem(data, target)
-    lower = np.log(problem.lower / problem.prior)
-    upper = np.log(problem.upper / problem.prior)
+    lower, upper = np.array([p.log_bounds for p in target.parameters]).T
     x_start = np.zeros(len(target.parameters))
     if start == "model":
         x_start = np.clip(np.log(problem.model_values / problem.prior), lower, upper)
@@ -299,7 +299,14 @@ def calibrate(
     if search == "global":
         objective = CharacterObjective(problem.fast, target)
         found = global_search(
-            objective, seed, generations, population, workers=workers, progress=progress, start=x_start
+            objective,
+            seed,
+            generations,
+            population,
+            workers=workers,
+            progress=progress,
+            start=x_start,
+            stall=stall,
         )
         problem.shapes = None  # pair the polish's start by description again
         x_start = found.x
