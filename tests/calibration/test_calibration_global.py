@@ -8,13 +8,15 @@ same seed gives the same point).
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 from calibration_cases import builtin_document, parameter_block, perturbed, synthetic_modes, target_text
 
 from locodrive.calibration import target_from_toml
 from locodrive.calibration.fast import fast_model
-from locodrive.calibration.paths import get_value
+from locodrive.calibration.paths import get_value, with_value, with_values
 from locodrive.calibration.search import CharacterObjective, global_search
 from locodrive.calibration.sensitivity import drive_from_data
 
@@ -72,6 +74,43 @@ def test_fast_matrices_equal_a_full_reassembly(fast, geometry):
             np.add.at(blocks_ref, (idx[:, None], idx[None, :]), c.stiffness)
     assert np.abs(fast_m.groups["silent blocks"] - blocks_ref).max() <= 1e-11 * np.abs(blocks_ref).max()
     assert blocks.shape == (6, 6)
+
+
+def test_geometry_rebuilds_only_its_components_and_equals_a_full_reassembly():
+    """Helix angle and block positions: the mesh and the stator family are rebuilt alone (exactly)."""
+    paths = ("gear_mesh.helix_angle", "stator.silent_blocks[0].position[0]", "gear_mesh.stiffness")
+    fast = fast_model(builtin_document(), (*paths, "disc_clutch.stiffness"), ("gear mesh", "silent blocks"))
+    assert fast.rebuild is not None
+    assert set(fast.rebuild.names) == {"gear mesh", "silent block A"}
+    assert [p.rebuilt for p in fast.parts] == [True, True, True, False]
+    values = fast.values * np.array([10 / 15, 0.7, 1.1, 1.3])  # beta 15 -> 10 deg, block A 0.45 -> 0.315 m
+    mine = fast.matrices(values)
+    full = drive_from_data(fast.document(values)).system
+    for a, b in (
+        (mine.mass, full.mass),
+        (mine.stiffness, full.stiffness),
+        (mine.velocity, full.velocity_matrix),
+    ):
+        assert np.abs(a - b).max() <= 1e-11 * np.abs(b).max()
+    mesh = full.component("gear mesh")
+    idx = np.asarray(mesh.dofs)
+    ref = np.zeros_like(full.stiffness)
+    np.add.at(ref, (idx[:, None], idx[None, :]), mesh.stiffness)
+    assert np.abs(mine.groups["gear mesh"] - ref).max() <= 1e-11 * np.abs(ref).max()
+
+
+def test_with_values_sets_each_path_once_and_leaves_the_input_alone():
+    doc = builtin_document()
+    before = copy.deepcopy(doc)
+    changes = {"gear_mesh.helix_angle": 0.2, "stator.silent_blocks[1].position[0]": 0.3, "stator.mass": 2e3}
+    out = with_values(doc, changes)
+    chained = doc
+    for path, value in changes.items():
+        chained = with_value(chained, path, value)
+    assert out == chained
+    assert doc == before
+    assert out["rotor"] is doc["rotor"]  # untouched tables are shared, not copied
+    assert get_value(out, "stator.silent_blocks[1].position[0]") == pytest.approx(0.3, rel=1e-12)
 
 
 # A synthetic calibration whose truth is known: the suspended block made stiffer longitudinally and
@@ -139,3 +178,29 @@ def test_lowest_rows_penalize_a_mode_left_out_among_them():
     f_all = CharacterObjective(fast, plain).modes(x)[0]
     assert sorted(paired.tolist()) == [1, 3, 4]
     assert j_lowest - j_plain == pytest.approx(np.log(f_paired.max() / f_all[2]) ** 2, rel=1e-9)
+
+
+def test_search_stops_early_when_the_best_objective_stalls(synthetic):
+    """``stall = n``: once the best J has fallen by <= STALL_TOLERANCE over n generations, stop."""
+    doc, target = synthetic
+    objective = CharacterObjective(fast_model(doc, tuple(p.path for p in target.parameters)), target)
+    full = global_search(objective, seed=3, generations=12, population=POPULATION)
+    early = global_search(objective, seed=3, generations=12, population=POPULATION, stall=1)
+    assert not full.stalled
+    assert full.generations == 12
+    assert early.stalled
+    assert 2 <= early.generations < full.generations
+    # same seed, same generations until the stop: the stopped run cannot be better than the full one
+    assert early.objective >= full.objective
+
+
+def test_the_number_of_workers_does_not_change_the_result(synthetic):
+    """Deferred updating: one generation is evaluated as a whole, in one process or in two."""
+    doc, target = synthetic
+    objective = CharacterObjective(fast_model(doc, tuple(p.path for p in target.parameters)), target)
+    one, two = (
+        global_search(objective, seed=5, generations=GENERATIONS, population=POPULATION, workers=w)
+        for w in (1, 2)
+    )
+    assert np.array_equal(one.x, two.x)
+    assert one.objective == two.objective

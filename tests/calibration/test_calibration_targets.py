@@ -120,10 +120,23 @@ def test_bounds_that_exclude_the_prior(doc):
 
 
 @pytest.mark.parametrize("bounds", ["[1e6, 1e4]", "[1e5, 1e5]", "[0, 1e6]", "[-1e5, 1e6]"])
-def test_bounds_must_be_positive_and_increasing(doc, bounds):
+def test_bounds_must_be_of_one_sign_and_increasing(doc, bounds):
     with pytest.raises(ModelError, match=r"parameters\[0\]\.bounds") as info:
         target_from_toml(_text(MODE, _parameter("disc_clutch.stiffness", bounds)), doc)
     assert "lower < upper" in str(info.value)
+
+
+def test_a_negative_parameter_keeps_its_sign_in_ln_p(doc):
+    """A block position on the negative axis: bounds of one sign, x = ln(p / prior) bounds ordered."""
+    path = "stator.silent_blocks[0].position[0]"  # -0.45 m
+    target = target_from_toml(_text(MODE, _parameter(path, "[-0.65, -0.25]")), doc)
+    p = target.parameters[0]
+    assert (p.lower, p.prior, p.upper) == (-0.65, pytest.approx(-0.45), -0.25)
+    lo, hi = p.log_bounds
+    assert lo == pytest.approx(math.log(0.25 / 0.45))
+    assert hi == pytest.approx(math.log(0.65 / 0.45))
+    with pytest.raises(ModelError, match=r"parameters\[0\]\.prior"):
+        target_from_toml(_text(MODE, _parameter(path, "[0.25, 0.65]")), doc)
 
 
 @pytest.mark.parametrize("bounds", ["[1e5]", "1e5", "[1e4, 1e5, 1e6]"])

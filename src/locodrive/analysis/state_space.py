@@ -117,6 +117,4 @@ def modal_state_space(system: LinearSystem, basis: ConservativeModes | None = No
             "rigid-body mode): modal superposition does not apply; use the direct solution"
         )
     shapes = basis.shapes @ (v[:n] / scale[:, None])
-    return ModalStateSpace(
-        eigenvalues=lam, shapes=shapes, modal_input=basis.shapes.T.copy(), factors=factors
-    )
+    return ModalStateSpace(eigenvalues=lam, shapes=shapes, modal_input=basis.shapes.T.copy(), factors=factors)

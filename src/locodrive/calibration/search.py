@@ -232,7 +232,7 @@ def global_search(
             atol=0.0,
             mutation=(0.5, 1.0),
             recombination=0.9,
-            updating="deferred" if pool is not None else "immediate",
+            updating="deferred",  # the same generations whatever the number of workers
             workers=1 if pool is None else pool.map,
             callback=bar,
         )

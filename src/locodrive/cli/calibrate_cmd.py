@@ -24,6 +24,8 @@ from .common import add_model_options, file_header
 
 #: Name of the shipped target file (the paper's Tab. 3, conservative column).
 BUILTIN_TARGET = "tab3"
+#: Generations without a 0.1 % fall of the best objective after which the global search stops.
+DEFAULT_STALL = 20
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -55,6 +57,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the global search (default 1)")
     p.add_argument(
         "--generations", type=int, default=120, metavar="N", help="global search limit (default 120)"
+    )
+    p.add_argument(
+        "--stall",
+        type=int,
+        default=DEFAULT_STALL,
+        metavar="N",
+        help="stop the global search when its best objective has fallen by less than 0.1 %% over N "
+        f"generations (default {DEFAULT_STALL}; 0: run all generations)",
     )
     p.add_argument(
         "--workers",
@@ -103,7 +113,8 @@ def _report(result: CalibrationResult) -> str:
     if result.search is not None:
         found = result.search
         lines.append(
-            f"global search: differential evolution, seed {found.seed}, {found.generations} generations, "
+            f"global search: differential evolution, seed {found.seed}, {found.generations} generations"
+            f"{' (stopped: the best objective stalled)' if found.stalled else ''}, "
             f"{found.evaluations} evaluations, objective {found.objective:.4g}"
         )
     lines += [f"local fit: {result.message} ({result.evaluations} evaluations)", ""]
@@ -188,6 +199,7 @@ def _json(result: CalibrationResult, output: str) -> str:
                 "method": "differential evolution",
                 "seed": result.search.seed,
                 "generations": result.search.generations,
+                "stalled": result.search.stalled,
                 "evaluations": result.search.evaluations,
                 "objective": result.search.objective,
             },
@@ -231,6 +243,8 @@ def run_calibrate(args: argparse.Namespace) -> str:
     for name in ("generations", "workers"):
         if getattr(args, name) < 1:
             raise ModelError(f"--{name}", getattr(args, name), "a whole number >= 1")
+    if args.stall < 0:
+        raise ModelError("--stall", args.stall, "a whole number >= 0")
     progress = sys.stderr.isatty() if args.progress is None else args.progress
     result = calibrate(
         data,
@@ -242,6 +256,7 @@ def run_calibrate(args: argparse.Namespace) -> str:
         generations=args.generations,
         workers=args.workers,
         progress=progress,
+        stall=args.stall,
     )
     with atomic_write(output, "w", field="--output") as handle:
         handle.write(updated_model_text(text, data, result))

@@ -85,9 +85,7 @@ def _json_script(element_id: str, data: dict) -> str:
 
 
 def _figure(f: Figure) -> str:
-    caption = (
-        f"<figcaption>{html.escape(f.caption)} (<code>{html.escape(f.name)}.svg</code>)</figcaption>"
-    )
+    caption = f"<figcaption>{html.escape(f.caption)} (<code>{html.escape(f.name)}.svg</code>)</figcaption>"
     if f.interactive is not None:
         div = f"fig-{f.name}"
         return (
