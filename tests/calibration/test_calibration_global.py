@@ -77,13 +77,23 @@ def test_fast_matrices_equal_a_full_reassembly(fast, geometry):
 
 
 def test_geometry_rebuilds_only_its_components_and_equals_a_full_reassembly():
-    """Helix angle and block positions: the mesh and the stator family are rebuilt alone (exactly)."""
-    paths = ("gear_mesh.helix_angle", "stator.silent_blocks[0].position[0]", "gear_mesh.stiffness")
+    """Helix angle, block and node positions: only the touched components are rebuilt (exactly).
+
+    The pinion node's position (1.26 m, the next node at 1.16 m) cannot take the affinity check's
+    -12.5 % step: the check falls back to a small one.
+    """
+    paths = (
+        "gear_mesh.helix_angle",
+        "stator.silent_blocks[0].position[0]",
+        "rotor.node_x[15]",
+        "gear_mesh.stiffness",
+    )
     fast = fast_model(builtin_document(), (*paths, "disc_clutch.stiffness"), ("gear mesh", "silent blocks"))
     assert fast.rebuild is not None
-    assert set(fast.rebuild.names) == {"gear mesh", "silent block A"}
-    assert [p.rebuilt for p in fast.parts] == [True, True, True, False]
-    values = fast.values * np.array([10 / 15, 0.7, 1.1, 1.3])  # beta 15 -> 10 deg, block A 0.45 -> 0.315 m
+    assert set(fast.rebuild.names) == {"gear mesh", "silent block A", "rotor element 15"}
+    assert [p.rebuilt for p in fast.parts] == [True, True, True, True, False]
+    # beta 15 -> 10 deg, block A 0.45 -> 0.315 m, pinion overhang 0.2 -> 0.162 m
+    values = fast.values * np.array([10 / 15, 0.7, 0.97, 1.1, 1.3])
     mine = fast.matrices(values)
     full = drive_from_data(fast.document(values)).system
     for a, b in (

@@ -32,9 +32,10 @@ import scipy.linalg as sla
 from ..analysis.eigen import ConservativeModes, rigid_motions
 from ..component import Array, Component
 from ..dofs import DofSet
-from ..drive.build import DriveLayout, mesh_component, stator_components
+from ..drive.build import DriveLayout, mesh_component, rotor_components, stator_components
 from ..drive.model import DriveModel
 from ..drive.system import DriveSystem, apply_damping
+from ..errors import ModelError
 from ..modelfile import model_from_data
 from ..system import LinearSystem, linear_system
 from .pairing import group_stiffness
@@ -45,6 +46,8 @@ from .sensitivity import drive_from_data
 STEP = 0.25
 #: Eigenvalue given to the free motions, relative to the largest diagonal ratio K_ii / M_ii.
 FREE_SHIFT = 10.0
+#: Relative step of the affinity check where -STEP / 2 gives an invalid model.
+CHECK_STEP = 1e-3
 #: A parameter is affine when the check value's matrices agree with the parts to this relative accuracy.
 AFFINE_TOLERANCE = 1e-9
 
@@ -77,10 +80,12 @@ class ParameterPart:
 #: Builders of component families that can be rebuilt without the rest of the drive:
 #: ``builder(model, layout, flank)`` returns the family's components (the gear mesh, whose matrices
 #: depend on the helix angle through the tooth normal and the pitch radii; the stator body and its
-#: silent blocks, whose matrices depend on the block positions).
+#: silent blocks, whose matrices depend on the block positions; the rotor's elements, discs and cage,
+#: whose matrices depend on the node positions).
 COMPONENT_FAMILIES: tuple[Callable[[DriveModel, DriveLayout, int], list[Component]], ...] = (
     lambda model, layout, flank: [mesh_component(model, layout, flank)],
     lambda model, layout, flank: stator_components(model, layout),
+    lambda model, layout, flank: rotor_components(model, layout),
 )
 
 
@@ -362,8 +367,8 @@ def fast_model(
         up_system = _system(with_value(data, path, value * (1 + STEP)), damping)
         touched = _touched(base_system, up_system)
         part = _difference(_matrices(up_system, groups), base, value * STEP)
-        check = _matrices(_system(with_value(data, path, value * (1 - STEP / 2)), damping), groups)
-        affine = _agrees(_plus(base, part, -value * STEP / 2), check)
+        check, step = _check_value(data, path, value, damping, groups)
+        affine = _agrees(_plus(base, part, -value * step), check)
         parts.append((path, value, affine, touched, part))
     geometry = {name for _, _, affine, touched, _ in parts if not affine for name in touched}
     rebuild = _component_rebuild(base_drive, geometry, groups, damping)
@@ -398,13 +403,32 @@ def fast_model(
     )
 
 
+def _check_value(
+    data: dict, path: str, value: float, damping: str, groups: tuple[str, ...]
+) -> tuple[Matrices, float]:
+    """The matrices at the check value ``value (1 - step)`` and the step: ``STEP / 2``, or
+    ``CHECK_STEP`` where that value is not a valid model (a node position passing its neighbour)."""
+    for step in (STEP / 2, CHECK_STEP):
+        try:
+            return _matrices(_system(with_value(data, path, value * (1 - step)), damping), groups), step
+        except ModelError:
+            if step == CHECK_STEP:
+                raise
+    raise AssertionError("unreachable")
+
+
 def _rebuild_agrees(
     rebuild: _ComponentRebuild, data: dict, parts: list, groups: tuple[str, ...], damping: str
 ) -> bool:
     """Whether the component rebuild reproduces the full re-assembly with the geometry values changed."""
-    doc = data
-    for path, value, affine, _, _ in parts:
-        if not affine:
-            doc = with_value(doc, path, value * (1 - STEP / 2))
-    full = _matrices(_system(doc, damping), groups)
-    return _agrees(rebuild.matrices(doc), full)
+    for step in (STEP / 2, CHECK_STEP):
+        changed = {path: value * (1 - step) for path, value, affine, _, _ in parts if not affine}
+        doc = with_values(data, changed)
+        try:
+            full = _matrices(_system(doc, damping), groups)
+        except ModelError:
+            if step == CHECK_STEP:
+                raise
+            continue
+        return _agrees(rebuild.matrices(doc), full)
+    raise AssertionError("unreachable")

@@ -29,12 +29,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..component import Array
+from ..errors import ModelError
 from .fast import FastModel, lowest_modes
 from .pairing import assign, described_mask, score_matrix
 from .targets import CalibrationTarget
 
 #: Number of lowest modes the rows are paired among.
 SEARCH_MODES = 24
+#: Distributions of the initial population (:func:`global_search`).
+START_POPULATIONS = ("prior", "uniform")
 #: Relative fall of the best objective below which a run of generations counts as a stall.
 STALL_TOLERANCE = 1e-3
 
@@ -139,6 +142,20 @@ def _pool(objective: CharacterObjective, workers: int) -> _InstalledObjective | 
     return _InstalledObjective(context.Pool(workers, initializer=_install, initargs=(objective,)))
 
 
+def _population(u: Array, lo: Array, hi: Array, sigma: Array, kind: str) -> Array:
+    """Points (size, P) in ``x = ln(p / prior)`` at the probabilities ``u`` (size, P) in (0, 1).
+
+    ``"uniform"``: uniform over [lo, hi]; ``"prior"``: the normal N(0, sigma^2) truncated to [lo, hi]
+    (inverse of its distribution function).
+    """
+    if kind == "uniform":
+        return lo + (hi - lo) * u
+    from scipy.special import ndtr, ndtri  # slow to import: only where used
+
+    a, b = ndtr(lo / sigma), ndtr(hi / sigma)
+    return np.clip(sigma * ndtri(a + (b - a) * u), lo, hi)
+
+
 class _Progress:
     """Generation counter, stall test and tqdm bar on stderr (``callback`` of differential evolution).
 
@@ -182,6 +199,7 @@ def global_search(
     progress: bool = False,
     start: Array | None = None,
     stall: int = 0,
+    start_population: str = "prior",
 ) -> SearchResult:
     """Differential evolution of ``objective`` over the bounds in ``ln(p / prior)``.
 
@@ -203,7 +221,15 @@ def global_search(
     stall : int
         Stop early when the best objective has fallen by no more than ``STALL_TOLERANCE`` (relative)
         over this many generations (0: run all ``generations``).
+    start_population : {"prior", "uniform"}
+        Distribution of the Latin hypercube initial population: the priors' (ln p normal about the
+        prior with the parameter's sigma, truncated to the bounds: the search starts where the prior
+        knowledge puts the values) or uniform over the bounds.
     """
+    if start_population not in START_POPULATIONS:
+        raise ModelError(
+            "start_population", start_population, " or ".join(f"'{i}'" for i in START_POPULATIONS)
+        )
     target = objective.target
     bounds = [p.log_bounds for p in target.parameters]
     size = population * len(bounds)
@@ -213,7 +239,7 @@ def global_search(
     strata = rng.permuted(np.tile(np.arange(size), (len(bounds), 1)), axis=1).T + rng.random(
         (size, len(bounds))
     )
-    init = lo + (hi - lo) * strata / size
+    init = _population(strata / size, lo, hi, objective.sigma, start_population)
     if start is not None:
         init[0] = np.clip(start, lo, hi)
     bar = _Progress(generations, progress, stall)

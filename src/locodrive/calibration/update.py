@@ -262,6 +262,7 @@ def calibrate(
     workers: int = 1,
     progress: bool = False,
     stall: int = 0,
+    start_population: str = "prior",
 ) -> CalibrationResult:
     """Fit the target's parameters of the model document ``data`` (never modified).
 
@@ -279,7 +280,7 @@ def calibrate(
     start : {"priors", "model"}
         Start of the local fit (and a member of the global search's initial population): the target's
         priors (x = 0) or the model document's own values.
-    seed, generations, population, workers, progress, stall
+    seed, generations, population, workers, progress, stall, start_population
         Of the global search (:func:`.search.global_search`).
     """
     if search not in ("local", "global"):
@@ -307,6 +308,7 @@ def calibrate(
             progress=progress,
             start=x_start,
             stall=stall,
+            start_population=start_population,
         )
         problem.shapes = None  # pair the polish's start by description again
         x_start = found.x
