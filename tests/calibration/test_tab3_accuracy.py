@@ -23,16 +23,14 @@ TWIST_ROOT_RELATIVE = 0.03
 
 #: Rows (1-based) whose conservative frequency misses by more than 1 %, with the reason.
 FREQUENCY_MISSES: dict[int, str] = {
-    10: "the description pairing takes mode 12 (147.1 Hz, the rotor's longitudinal-vertical motion on its "
-    "bearings) for row 10; the fit's own row-10 mode is mode 11 at 123.49 Hz (-0.09 %), a mixed mode "
-    "with stator pitch 32 % and only 8 % gear torsion (docs/validation.md)",
+    9: "the rotor's axial mode on bearing B1 (mode 10) lies at 122.6 Hz (+4.5 %): above the gear-torsion "
+    "mode, not below it as in the paper; the gear inertia (18 kg m^2) and the helix angle (8 deg) are at "
+    "their lower bounds (docs/validation.md)",
+    10: "the gear-torsion mode (mode 9, gear 31 %) lies at 115.9 Hz (-6.3 %): with the gear inertia at its "
+    "plausible lower bound of 18 kg m^2 it cannot reach 123.6 Hz above the rotor's axial mode",
 }
-#: Rows whose paired mode lacks the character the paper names, with the figure.
-CHARACTER_MISSES: dict[int, str] = {
-    4: "mode 4 at 35.17 Hz is the block's pitch (28 %) ahead of its roll (20 %)",
-    10: "no mode near 123.6 Hz is dominated by the gear: mode 11 (123.49 Hz) has 8 % gear torsion, the "
-    "gear-torsion mode lies at 99.9 Hz (mode 9, 30 %) between rows 8 and 9",
-}
+#: Rows whose paired mode lacks the character the paper names, with the figure (none in this fit).
+CHARACTER_MISSES: dict[int, str] = {}
 
 
 @pytest.fixture(scope="module")

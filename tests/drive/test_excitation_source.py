@@ -345,7 +345,8 @@ def with_mesh_lines(*lines: str, drop: tuple[str, ...] = ()) -> str:
 
 
 def test_pitch_radii_from_teeth_and_module(model):
-    beta = math.radians(15.0)
+    beta = model.mesh.helix_angle  # the model file's (calibrated to Tab. 3, docs/validation.md)
+    assert 8.0 <= math.degrees(beta) <= 25.0
     assert (model.mesh.pinion_teeth, model.mesh.gear_teeth) == (27, 89)
     assert model.mesh.pinion_radius == pytest.approx(27 * 0.009 / (2 * math.cos(beta)), rel=1e-14)
     assert model.mesh.gear_radius == pytest.approx(89 * 0.009 / (2 * math.cos(beta)), rel=1e-14)
@@ -356,8 +357,9 @@ def test_pitch_radii_from_teeth_and_module(model):
 
 
 def test_radii_given_with_teeth_must_agree():
-    agree = model_from_toml(with_mesh_lines('pinion_radius = "125.8 mm"', 'gear_radius = "414.6 mm"'))
-    assert agree.mesh.pinion_radius == pytest.approx(0.1258)  # within 0.1 mm: the given radius is used
+    # beta = 8 deg: r = z m_n / (2 cos beta) = 122.694 mm and 404.436 mm
+    agree = model_from_toml(with_mesh_lines('pinion_radius = "122.7 mm"', 'gear_radius = "404.4 mm"'))
+    assert agree.mesh.pinion_radius == pytest.approx(0.1227)  # within 0.1 mm: the given radius is used
     assert agree.gear_ratio == 89 / 27  # the speed ratio is the teeth's
     with pytest.raises(ModelError) as info:
         model_from_toml(with_mesh_lines('pinion_radius = "130 mm"'))
@@ -390,7 +392,9 @@ def test_other_teeth_in_the_model_file_give_radii_and_harmonics_by_the_closed_fo
     text = text.replace("gear_teeth = { value = 89,", "gear_teeth = { value = 87,")
     other = model_from_toml(text)
     assert other.gear_ratio == 3.0
-    assert other.mesh.pinion_radius == pytest.approx(29 * 0.009 / (2 * math.cos(math.radians(15))), rel=1e-14)
+    assert other.mesh.pinion_radius == pytest.approx(
+        29 * 0.009 / (2 * math.cos(other.mesh.helix_angle)), rel=1e-14
+    )
     np.testing.assert_allclose(at(other, 160.0).frequencies_hz, synchronized(160.0, ratio=3.0), rtol=1e-9)
 
 
