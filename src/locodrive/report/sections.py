@@ -421,8 +421,8 @@ def validation_section(rows: list[dict[str, Any]], data_files: dict[str, str], d
             "to Tab. 3 (parameter table: tag T), all ten conservative frequencies are fitted, and so are the "
             "damped roots of rows 2 and 5 under the paper's damping (adhesion and motor only); the other "
             "damped eigenvalues and damping factors are predictions and depend on the damping this table "
-            "used (stated with it). docs/validation.md gives each row's character, the rows whose character "
-            "the fit does not reproduce, and what remains uncertain.",
+            "used (stated with it). docs/validation.md gives each row's character, the rows the fit does not "
+            "reproduce (in frequency or in character) and why, and what remains uncertain.",
         ),
         (Table("Tab. 3 side by side", columns, cells, "validation.csv"),),
         damping=damping,
