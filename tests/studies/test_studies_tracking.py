@@ -79,9 +79,10 @@ def test_campbell_of_the_109e_tracks_and_lists_crossings():
             <= c.frequency_hz
             <= np.max(result.frequencies_hz[:, j]) + 1e-6
         )
-    # well-separated, lightly damped modes keep their conservative frequency along the track
-    f_cons = ld.modal_analysis(ld.drive_system(model)).modes[14].f_conservative_hz
-    np.testing.assert_allclose(result.frequencies_hz[:, 14], f_cons, rtol=5e-3)
+    # a well-separated, lightly damped mode keeps its conservative frequency along the track: mode 19
+    # of the built-in model (440 Hz, rotor bending, 57 Hz and more from its neighbours)
+    f_cons = ld.modal_analysis(ld.drive_system(model)).modes[18].f_conservative_hz
+    np.testing.assert_allclose(result.frequencies_hz[:, 18], f_cons, rtol=5e-3)
 
 
 def test_frequency_laws():
