@@ -214,3 +214,16 @@ def test_the_number_of_workers_does_not_change_the_result(synthetic):
     )
     assert np.array_equal(one.x, two.x)
     assert one.objective == two.objective
+
+
+def test_start_populations_follow_their_distributions():
+    """Uniform: u maps linearly onto [lo, hi]; prior: the quantiles of N(0, sigma^2) truncated to it."""
+    from scipy.stats import truncnorm
+
+    from locodrive.calibration.search import _population
+
+    u = np.array([[0.1], [0.5], [0.9]])
+    lo, hi, sigma = np.array([-1.0]), np.array([2.0]), np.array([0.5])
+    np.testing.assert_allclose(_population(u, lo, hi, sigma, "uniform")[:, 0], [-0.7, 0.5, 1.7])
+    ref = truncnorm.ppf(u[:, 0], lo / sigma, hi / sigma, scale=sigma)
+    np.testing.assert_allclose(_population(u, lo, hi, sigma, "prior")[:, 0], ref, rtol=1e-9)

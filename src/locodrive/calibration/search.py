@@ -37,7 +37,7 @@ from .targets import CalibrationTarget
 #: Number of lowest modes the rows are paired among.
 SEARCH_MODES = 24
 #: Distributions of the initial population (:func:`global_search`).
-START_POPULATIONS = ("prior", "uniform")
+START_POPULATIONS = ("uniform", "prior")
 #: Relative fall of the best objective below which a run of generations counts as a stall.
 STALL_TOLERANCE = 1e-3
 
@@ -199,7 +199,7 @@ def global_search(
     progress: bool = False,
     start: Array | None = None,
     stall: int = 0,
-    start_population: str = "prior",
+    start_population: str = "uniform",
 ) -> SearchResult:
     """Differential evolution of ``objective`` over the bounds in ``ln(p / prior)``.
 
@@ -221,10 +221,10 @@ def global_search(
     stall : int
         Stop early when the best objective has fallen by no more than ``STALL_TOLERANCE`` (relative)
         over this many generations (0: run all ``generations``).
-    start_population : {"prior", "uniform"}
-        Distribution of the Latin hypercube initial population: the priors' (ln p normal about the
-        prior with the parameter's sigma, truncated to the bounds: the search starts where the prior
-        knowledge puts the values) or uniform over the bounds.
+    start_population : {"uniform", "prior"}
+        Distribution of the Latin hypercube initial population: uniform over the bounds (default), or
+        the priors' (ln p normal about the prior with the parameter's sigma, truncated to the bounds:
+        denser where the prior knowledge puts the values, and less diverse).
     """
     if start_population not in START_POPULATIONS:
         raise ModelError(

@@ -262,7 +262,7 @@ def calibrate(
     workers: int = 1,
     progress: bool = False,
     stall: int = 0,
-    start_population: str = "prior",
+    start_population: str = "uniform",
 ) -> CalibrationResult:
     """Fit the target's parameters of the model document ``data`` (never modified).
 
