@@ -54,11 +54,12 @@ def main() -> None:
     from locodrive.report.background import idle_cores
 
     idle = idle_cores()
-    busy = "" if idle >= 1.5 else "(< 1.5: both runs in one process)"
+    busy = "" if idle >= 1.0 else "(< 1: both runs in one process)"
     print(f"idle cores by the load average: {idle:.2f}", busy)
     with tempfile.TemporaryDirectory() as tmp:
         base = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tmp)
         runs = {}
+        build_report(ld.builtin_model())  # warm-up (imports, font cache), not timed
         for label, parallel in (("new: studies in a second process", True), ("old: one process", False)):
             runs[label] = _run(parallel, base / ("report" if parallel else "report-serial"))
             _, steps, wall0, cpu0, html = runs[label]

@@ -59,7 +59,7 @@ def test_errors_of_the_worker_reach_the_caller(model, two_idle_cores):
 
 def test_busy_or_single_core_machines_keep_the_studies_here(model, monkeypatch):
     monkeypatch.setattr(background, "_cores", lambda: 2)
-    monkeypatch.setattr(background, "idle_cores", lambda: 0.8)  # one of two cores taken
+    monkeypatch.setattr(background, "idle_cores", lambda: 0.4)  # one of two cores taken by another job
     assert start_studies(small_study, model, model.operating_point).future is None
     monkeypatch.setattr(background, "_cores", lambda: 1)
     monkeypatch.setattr(background, "idle_cores", lambda: 1.0)

@@ -3,7 +3,8 @@
 What it is.  ``locodrive report`` spends about half of its time in the operating-range studies (Campbell
 diagram, stability map, transient loads, their figures) and the other half in the modal analysis, the
 forced responses and their figures; the two halves share nothing but the model.  On a machine with two or
-more cores, of which at least one and a half are idle by the load average, :func:`start_studies` runs
+more cores, of which at least one is idle by the 1-minute load average (which counts this process too),
+:func:`start_studies` runs
 the studies in one worker process (``spawn``: a fresh interpreter,
 no state inherited from this one, so a calling script needs the ``__main__`` guard, as for the sweeps'
 local workers) and :meth:`PendingStudies.result` collects their sections and data
@@ -97,7 +98,7 @@ def start_studies(
     """
     pending = PendingStudies(studies, model, point)
     # a second process pays only with a core to itself; on a busy machine it slows both halves down
-    if not parallel or _cores() < 2 or idle_cores() < 1.5:
+    if not parallel or _cores() < 2 or idle_cores() < 1.0:
         return pending
     try:
         pickle.dumps((studies, model, point))
