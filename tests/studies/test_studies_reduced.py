@@ -11,8 +11,8 @@ from locodrive.studies.conditions import operating_model
 from locodrive.studies.reduced import evaluate, reduced_drive
 
 #: Goal of issue 12: roots and gear forces of the reduced model within 1e-6 relative of the full model
-#: (eig of size 254 and the direct solve).  Measured: roots 1.6e-8 (8.9e-5 before the Newton correction
-#: of ``refine_roots``), gear forces 3.1e-8 (near a lightly damped mode at 220 km/h).
+#: (eig of size 254 and the direct solve).  Measured: roots 1.4e-8 (1.4e-5 before the Newton correction
+#: of ``refine_roots``), gear forces 2.3e-8 (near a lightly damped mode at 220 km/h).
 ERROR_BOUND = 1e-6
 
 

@@ -70,7 +70,8 @@ LIMIT_HZ = 3000.0
 BASIS_FACTOR = 1.05
 #: Default cutoff of the exactly coupled modes of the forced response relative to the highest harmonic:
 #: on the 109E the diagonal Schur complement of the rest is then within 3e-8 of the direct solve over
-#: 5-220 km/h (1.4e-6 with a factor of 2; ``tests/studies/test_studies_reduced.py``).
+#: 5-220 km/h (7e-7, on the previous fit 1.4e-6, with a factor of 2;
+#: ``tests/studies/test_studies_reduced.py``).
 FORCE_FACTOR = 3.0
 #: Weight of the frequency distance in the pairing cost (as in :mod:`locodrive.analysis.modal`).
 _FREQUENCY_WEIGHT = 1e-2
