@@ -107,9 +107,17 @@ class CharacterObjective:
 _INSTALLED: CharacterObjective | None = None
 
 
+_THREADS = None
+
+
 def _install(objective: CharacterObjective) -> None:
-    global _INSTALLED
+    global _INSTALLED, _THREADS
+    from threadpoolctl import threadpool_limits
+
     _INSTALLED = objective
+    # one BLAS thread per worker: the evaluations are small dense problems, and two workers with a
+    # thread per core each made the search 3.6x slower on two cores (420 s instead of 115 s)
+    _THREADS = threadpool_limits(limits=1)
 
 
 def _evaluate_installed(x: Array) -> float:
@@ -244,6 +252,9 @@ def global_search(
         init[0] = np.clip(start, lo, hi)
     bar = _Progress(generations, progress, stall)
     pool = _pool(objective, workers)
+    from threadpoolctl import threadpool_limits
+
+    threads = threadpool_limits(limits=1)  # this process evaluates too (workers=1, the start)
     try:
         from scipy.optimize import differential_evolution  # slow to import: only where used
 
@@ -263,6 +274,7 @@ def global_search(
             callback=bar,
         )
     finally:
+        threads.restore_original_limits()
         bar.close()
         if pool is not None:
             pool.close()
