@@ -3,7 +3,7 @@
 What it is.  ``locodrive report`` spends about half of its time in the operating-range studies (Campbell
 diagram, stability map, transient loads, their figures) and the other half in the modal analysis, the
 forced responses and their figures; the two halves share nothing but the model.  On a machine with two or
-more cores, of which at least one is idle by the 1-minute load average (which counts this process too),
+more cores, of which at least one is idle besides this process's own (:func:`idle_cores`),
 :func:`start_studies` runs
 the studies in one worker process (``spawn``: a fresh interpreter,
 no state inherited from this one, so a calling script needs the ``__main__`` guard, as for the sweeps'
@@ -47,11 +47,21 @@ def _cores() -> int:
 
 
 def idle_cores() -> float:
-    """Cores not used by runnable processes, from the 1-minute load average (all cores if unknown)."""
+    """Cores not taken by other runnable processes [-] (all cores if unknown).
+
+    The smaller of two loads counts: the 1-minute load average (which lags: a job that just ended still
+    counts) and the processes runnable right now (``/proc/loadavg``, this one included).
+    """
     try:
-        return _cores() - os.getloadavg()[0]
+        load = os.getloadavg()[0]
     except OSError:
         return float(_cores())
+    try:
+        with open("/proc/loadavg", encoding="ascii") as handle:
+            load = min(load, float(handle.read().split()[3].split("/")[0]))
+    except (OSError, IndexError, ValueError):  # not Linux
+        pass
+    return _cores() - load
 
 
 @dataclass
