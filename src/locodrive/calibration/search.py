@@ -114,6 +114,9 @@ def _install(objective: CharacterObjective) -> None:
     global _INSTALLED, _THREADS
     from threadpoolctl import threadpool_limits
 
+    from ..workers import exit_with_parent
+
+    exit_with_parent()
     _INSTALLED = objective
     # one BLAS thread per worker: the evaluations are small dense problems, and two workers with a
     # thread per core each made the search 3.6x slower on two cores (420 s instead of 115 s)

@@ -117,7 +117,11 @@ def start_studies(
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+    from ..workers import exit_with_parent
+
+    executor = ProcessPoolExecutor(
+        max_workers=1, mp_context=multiprocessing.get_context("spawn"), initializer=exit_with_parent
+    )
     pending.executor = executor
     pending.future = executor.submit(_run, studies, model, point)
     return pending

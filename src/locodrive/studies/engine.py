@@ -50,6 +50,7 @@ from ..drive.model import DriveModel, OperatingPoint
 from ..errors import ModelError
 from ..export.lock import output_lock
 from ..modelfile import text_hash
+from ..workers import exit_with_parent
 from .conditions import operating_model
 from .lowrank import MIN_LINE, evaluate_line
 from .paths import with_values
@@ -287,7 +288,9 @@ def _local_results(
             yield index, evaluate_chunk(task)
         return
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers or os.cpu_count(), mp_context=context) as pool:
+    with ProcessPoolExecutor(
+        max_workers=workers or os.cpu_count(), mp_context=context, initializer=exit_with_parent
+    ) as pool:
         futures = {pool.submit(evaluate_chunk, task): index for index, task in tasks.items()}
         for future in as_completed(futures):
             yield futures[future], future.result()
