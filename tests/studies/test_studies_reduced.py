@@ -61,8 +61,7 @@ def test_root_correction_is_what_meets_the_bound(model, reduced):
     from locodrive.studies import reduced as red
 
     point = [ld.OperatingPoint(creepage=2e-3, speed=5.0 / 3.6, wheel_load=1e5)]
-    uncorrected = pytest.MonkeyPatch.context()
-    with uncorrected as patch:
+    with pytest.MonkeyPatch.context() as patch:
         patch.setattr(red, "refine_roots", lambda reduced, velocity, roots, right, left: roots)
         check = reduction_error(reduced, model, point)
     assert check.eigenvalue_error > 10 * ERROR_BOUND

@@ -64,7 +64,7 @@ def idle_cores() -> float:
     return _cores() - load
 
 
-@dataclass
+@dataclass(frozen=True)
 class PendingStudies:
     """Studies started by :func:`start_studies`; :meth:`result` waits for them (once)."""
 
@@ -122,6 +122,4 @@ def start_studies(
     executor = ProcessPoolExecutor(
         max_workers=1, mp_context=multiprocessing.get_context("spawn"), initializer=exit_with_parent
     )
-    pending.executor = executor
-    pending.future = executor.submit(_run, studies, model, point)
-    return pending
+    return PendingStudies(studies, model, point, executor.submit(_run, studies, model, point), executor)
