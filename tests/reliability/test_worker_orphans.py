@@ -90,7 +90,8 @@ def _all_end(pids: list[int], seconds: float = 10.0) -> list[int]:
 
 
 def test_sweep_workers_end_with_their_killed_parent(tmp_path):
-    args = ["sweep", "--s0", "1e-4:0.02:40:log", "--speed", "5:220:40", "--workers", "2", "-o", "m.nc"]
+    # three computing processes: this one and two spawned workers
+    args = ["sweep", "--s0", "1e-4:0.02:40:log", "--speed", "5:220:40", "--workers", "3", "-o", "m.nc"]
     workers = _kill_when_workers_run(args, 2, tmp_path)
     assert workers is not None, "the sweep did not start its two workers"
     assert _all_end(workers) == []

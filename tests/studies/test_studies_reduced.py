@@ -12,7 +12,8 @@ from locodrive.studies.reduced import evaluate, reduced_drive
 
 #: Goal of issue 12: roots and gear forces of the reduced model within 1e-6 relative of the full model
 #: (eig of size 254 and the direct solve).  Measured: roots 1.4e-8 (1.4e-5 before the Newton correction
-#: of ``refine_roots``), gear forces 2.3e-8 (near a lightly damped mode at 220 km/h).
+#: of ``refine_roots``); gear forces 1.4e-10 (all 127 modes coupled, ``studies/forces.py``; 2.3e-8 with
+#: the previous 82 coupled modes and a diagonal Schur complement).
 ERROR_BOUND = 1e-6
 
 
@@ -44,7 +45,6 @@ def sample_points():
 def test_basis_and_sizes(reduced):
     assert reduced.report == 55  # modes below 3 kHz
     assert reduced.size == 58
-    assert reduced.force_size >= reduced.size
     assert np.all(reduced.frequencies_hz[: reduced.report] < 3000.0)
 
 

@@ -11,9 +11,9 @@ import math
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from ..budget import add_force_option, check_budget
 from ..errors import ModelError
@@ -22,6 +22,9 @@ from ..export.lock import output_lock
 from ..modelfile.ranges import check_plausible
 from ..studies.sweep import write_netcdf
 from ..units import to_si
+
+if TYPE_CHECKING:  # imported where a dataset is written (start-up time)
+    import xarray as xr
 
 _HELP_VALUES = "values: 'A,B,C' or 'START:STOP:COUNT' (linear) or 'START:STOP:COUNT:log'"
 

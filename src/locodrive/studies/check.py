@@ -101,6 +101,7 @@ def _reduction_error(
             state.adhesion_damping,
             nominal_torque_value(model, state),
             harmonics_at(model, state),
+            modes,
         )
         g = np.max(np.abs(red_force - full_force) / np.abs(full_force))
         f_err, e_err, g_err = max(f_err, fe), max(e_err, ee), max(g_err, float(g))

@@ -281,17 +281,30 @@ def study_key(model: DriveModel, points: Sequence[StudyPoint], settings: Setting
 
 
 def _local_results(
-    tasks: dict[int, ChunkTask], workers: int | None
+    tasks: dict[int, ChunkTask], workers: int | None, while_waiting: Callable[[], None] | None = None
 ) -> Iterator[tuple[int, dict[str, np.ndarray]]]:
-    if workers == 1 or len(tasks) == 1:
+    """Results of the chunks, computed by ``workers`` processes: this one and ``workers - 1`` spawned ones.
+
+    This process is already warm (model read, nominal reduced model built), so it takes a share of the
+    work instead of waiting: every chunk is submitted to the pool, and this process computes, from the
+    back, each one that no worker has started yet (``Future.cancel`` succeeds exactly for those).  When
+    none is left it calls ``while_waiting`` once and collects the workers' results.  Which process
+    computes a chunk does not change its numbers (one BLAS thread everywhere).
+    """
+    count = workers or os.cpu_count() or 1
+    if count == 1 or len(tasks) == 1:
         for index, task in tasks.items():
             yield index, evaluate_chunk(task)
         return
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(
-        max_workers=workers or os.cpu_count(), mp_context=context, initializer=exit_with_parent
-    ) as pool:
+    with ProcessPoolExecutor(max_workers=count - 1, mp_context=context, initializer=exit_with_parent) as pool:
         futures = {pool.submit(evaluate_chunk, task): index for index, task in tasks.items()}
+        for future in reversed(list(futures)):
+            if future.cancel():
+                index = futures.pop(future)
+                yield index, evaluate_chunk(tasks[index])
+        if while_waiting is not None:
+            while_waiting()
         for future in as_completed(futures):
             yield futures[future], future.result()
 
@@ -337,6 +350,7 @@ def run_points(
     progress: bool = True,
     on_chunk: Callable[[int], None] | None = None,
     line: int = 1,
+    while_waiting: Callable[[], None] | None = None,
 ) -> dict[str, np.ndarray]:
     """Evaluate all points, in parallel, resumably; one row per point in the order given.
 
@@ -349,7 +363,8 @@ def run_points(
     scheduler : str or distributed.Client, optional
         Run on this Dask cluster instead of local processes.
     workers : int, optional
-        Local worker processes (default: all cores; 1 runs in this process).
+        Local processes that compute, this one included (default: all cores; 1 runs in this process
+        alone).
     store : str or Path, optional
         Folder for finished chunks (resume); created as needed.
     progress : bool
@@ -359,6 +374,9 @@ def run_points(
     line : int
         Points per line of creepage (consecutive points that differ only in s0): chunks hold whole lines
         so that the low-rank path can track them.
+    while_waiting : callable, optional
+        Called once when this process has computed its share of the chunks and waits for the local
+        workers' (e.g. to import what the caller needs next); not called on a Dask cluster.
 
     Returns
     -------
@@ -382,7 +400,9 @@ def run_points(
             stack.enter_context(output_lock(store, "resume store"))
             meta = {"model_sha256": text_hash(model.source_text), "points": len(points), "chunk_size": size}
             chunk_store = ChunkStore(store, study_key(model, points, settings, size), meta)
-        return _run_chunks(chunks, model, settings, chunk_store, scheduler, workers, progress, on_chunk)
+        return _run_chunks(
+            chunks, model, settings, chunk_store, scheduler, workers, progress, on_chunk, while_waiting
+        )
 
 
 def _run_chunks(
@@ -394,6 +414,7 @@ def _run_chunks(
     workers: int | None,
     progress: bool,
     on_chunk: Callable[[int], None] | None,
+    while_waiting: Callable[[], None] | None = None,
 ) -> dict[str, np.ndarray]:
     points = sum(len(c) for c in chunks)
     results: dict[int, dict[str, np.ndarray]] = {}
@@ -407,7 +428,11 @@ def _run_chunks(
 
     bar = tqdm(total=points, unit="pt", disable=None if progress else True, desc="locodrive")
     bar.update(sum(len(chunks[i]) for i in results))
-    source = _dask_results(todo, scheduler) if scheduler is not None else _local_results(todo, workers)
+    source = (
+        _dask_results(todo, scheduler)
+        if scheduler is not None
+        else _local_results(todo, workers, while_waiting)
+    )
     with bar:
         for index, arrays in source:
             if chunk_store is not None:

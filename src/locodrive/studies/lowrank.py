@@ -51,10 +51,10 @@ modes are then the dense path's own (:func:`locodrive.studies.reduced.modes_from
 identified the same way on both paths.
 
 Gear forces.  The harmonics' frequencies differ per point (laws of the rotor speed), so no factorization at
-a fixed frequency can be shared along a line; a Woodbury update of the line's decomposition would need the
-complete s0-dependent update, of rank 2 + 66 on the 127 modes the forces need, and coupling only the 58
-eigen-basis modes is 9e-5 off the full model.  The forces of all points of a line are therefore solved
-directly in one batch (:func:`locodrive.studies.reduced.gear_forces`, the arithmetic of the dense path).
+a fixed frequency can be shared along a line.  The tracked eigenpairs (uncorrected, with the left vectors
+of the correction) invert the basis block of the dynamic stiffness at any frequency, and the forces of
+all points of a line are solved in one batch on all n modes (:func:`locodrive.studies.reduced.gear_forces`,
+:mod:`locodrive.studies.forces`, the arithmetic of the dense path).
 
 Used by :mod:`locodrive.studies.engine` for every line of at least :data:`MIN_LINE` points.
 """
@@ -478,7 +478,9 @@ def evaluate_line(reduced: ReducedDrive, model: DriveModel, points: Sequence[Ope
         modes = [reduced_modes(reduced, s.rotor_speed, s.adhesion_damping) for s in states]
         fallbacks = len(states)
     results: list[ReducedPoint | None] = [None] * len(points)
-    for i, state, mode, record in zip(order, states, modes, _forces(reduced, model, states), strict=True):
+    for i, state, mode, record in zip(
+        order, states, modes, _forces(reduced, model, states, modes), strict=True
+    ):
         results[i] = point_result(reduced, state, mode, *record)
     return LineResult(
         points=tuple(results),  # type: ignore[arg-type]
@@ -488,12 +490,15 @@ def evaluate_line(reduced: ReducedDrive, model: DriveModel, points: Sequence[Ope
     )
 
 
-def _forces(reduced: ReducedDrive, model: DriveModel, states: Sequence[OperatingState]) -> list[tuple]:
+def _forces(
+    reduced: ReducedDrive, model: DriveModel, states: Sequence[OperatingState], modes: Sequence[ReducedModes]
+) -> list[tuple]:
     """``(M0, harmonics, gear forces)`` of every state, the forces solved in one batch."""
     torques = [nominal_torque_value(model, s) for s in states]
     harmonics = [harmonics_at(model, s) for s in states]
-    forces = gear_forces(
+    forces, _ = gear_forces(
         reduced,
+        modes,
         np.array([s.rotor_speed for s in states]),
         np.array([s.adhesion_damping for s in states]),
         np.array([h.frequencies_hz for h in harmonics]),

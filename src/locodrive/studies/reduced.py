@@ -10,9 +10,8 @@ point :func:`reduced_modes` forms ``C = omega_0 G_r + B_0r + b B_wr`` (m x m), s
 first-order form of size 2m with ``scipy.linalg.eig`` (the same form as
 :func:`locodrive.analysis.eigen.damped_modes`, only truncated) and pairs the roots with the conservative
 modes by shape (MAC in modal coordinates, optimal assignment, as :func:`locodrive.analysis.modal_analysis`).
-:func:`gear_force` solves ``(Lambda - omega^2 I + i omega C) y = Phi_r^T f`` for each harmonic
-(``scipy.linalg.solve``, m x m) and adds the truncated modes as uncoupled single-degree-of-freedom terms
-with their own diagonal damping (the dynamic residual; their static part alone would do as well).
+:func:`gear_force` solves ``(Lambda - omega^2 I + i omega C) y = Phi^T f`` for each harmonic on all n
+modes, with the point's eigenpairs as the inverse of the basis block (:mod:`locodrive.studies.forces`).
 
 Error bound (checked, not assumed).  The basis modes are exact modes of (17); the only approximation is
 the velocity coupling (gyroscopic and damping) to the truncated modes.  :func:`refine_roots` corrects each
@@ -20,13 +19,13 @@ root for it by one Newton step on the exact condensed problem (Schur complement 
 with the left and right vectors of the reduced eigen-solution.  On the 109E (58 basis modes below 3150 Hz
 of 127) over s0 in [1e-4, 0.02], v in [5, 220] km/h, the damped roots with |lambda| / 2 pi below 3 kHz
 agree with the full model within 1e-8 relative (8e-5 without the correction), and the gear-force
-amplitudes of the five harmonics within 1e-6 relative of :func:`locodrive.analysis.response.harmonic_response`
-(direct solve).  :func:`locodrive.studies.check.reduction_error` measures both at any sample points;
+amplitudes of the five harmonics, which truncate nothing, within 1e-9 relative of
+:func:`locodrive.analysis.response.harmonic_response` (direct solve).  :func:`locodrive.studies.check.reduction_error` measures both at any sample points;
 ``tests/studies`` checks them.
 
 Per point the work is one eig of size 2m with left and right vectors (about 8 ms for m = 58 with one BLAS
-thread) and five m x m
-solves, against 2 x 127 for the full model (about 60 ms with pairing and energy shares).
+thread) and a few products per harmonic, against 2 x 127 for the full model (about 60 ms with pairing and
+energy shares).
 
 Where the data come from: the drive model (:func:`locodrive.drive.system.drive_structure`, the motor and
 adhesion components of :mod:`locodrive.drive.build`, the air-gap torque of
@@ -37,6 +36,7 @@ adhesion components of :mod:`locodrive.drive.build`, the air-gap torque of
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,9 +58,10 @@ from ..drive.system import (
     drive_system,
     operating_flank,
 )
-from ..errors import AnalysisError, ModelError
+from ..errors import ModelError
 from ..system import linear_system
 from .conditions import nominal_torque_value
+from .forces import BasisResolvent, mesh_forces
 
 Complex = NDArray[np.complex128]
 
@@ -68,11 +69,6 @@ Complex = NDArray[np.complex128]
 LIMIT_HZ = 3000.0
 #: Default basis cutoff relative to the report limit.
 BASIS_FACTOR = 1.05
-#: Default cutoff of the exactly coupled modes of the forced response relative to the highest harmonic:
-#: on the 109E the diagonal Schur complement of the rest is then within 3e-8 of the direct solve over
-#: 5-220 km/h (7e-7, on the previous fit 1.4e-6, with a factor of 2;
-#: ``tests/studies/test_studies_reduced.py``).
-FORCE_FACTOR = 3.0
 #: Weight of the frequency distance in the pairing cost (as in :mod:`locodrive.analysis.modal`).
 _FREQUENCY_WEIGHT = 1e-2
 
@@ -82,7 +78,7 @@ class ReducedDrive:
     """The drive in its conservative modal coordinates; operating-point independent.
 
     All n modes are kept in the projected matrices; the eigen-solution uses the first ``size`` of them, the
-    forced response the first ``force_size`` coupled and the rest as a diagonal Schur-complement correction.
+    forced response all n (:mod:`locodrive.studies.forces`).
 
     Attributes
     ----------
@@ -100,8 +96,6 @@ class ReducedDrive:
         k_G [N/m] and the mesh damping [N s/m].
     size : int
         Modes in the eigen-solution (basis cutoff ``basis_hz``).
-    force_size : int
-        Modes coupled exactly in the forced response (cutoff ``force_hz``).
     report : int
         Number of modes reported (conservative frequency below ``limit_hz`` in the nominal model).
     limit_hz : float
@@ -125,7 +119,6 @@ class ReducedDrive:
     mesh_spring: float
     mesh_dashpot: float
     size: int
-    force_size: int
     report: int
     limit_hz: float
     rigid: int = 0
@@ -154,6 +147,9 @@ class ReducedModes:
         MAC between each basis mode and its paired root [-].
     tolerance : float
         Round-off bound on the real parts [rad/s] (:func:`locodrive.analysis.eigen.root_tolerance`).
+    resolvent : BasisResolvent or None
+        The uncorrected eigenpairs as an expansion of the basis' dynamic compliance, for the gear forces
+        (:mod:`locodrive.studies.forces`); None for an undamped free motion (a defective root 0).
     """
 
     eigenvalues: Complex
@@ -161,6 +157,7 @@ class ReducedModes:
     paired: NDArray[np.int_]
     mac: Array
     tolerance: float = 0.0
+    resolvent: BasisResolvent | None = None
 
     @property
     def mode_eigenvalues(self) -> Complex:
@@ -243,7 +240,6 @@ def reduced_drive(
     limit_hz: float = LIMIT_HZ,
     basis_hz: float | None = None,
     report: int | None = None,
-    force_hz: float | None = None,
     damping: DampingChoice | str | None = None,
 ) -> ReducedDrive:
     """Build the modal model of a drive for fast evaluation (once per M and K; any operating point).
@@ -259,11 +255,6 @@ def reduced_drive(
         modes are kept.
     report : int, optional
         Number of reported modes (default: those below ``limit_hz``); fixed across model variants.
-    force_hz : float, optional
-        Cutoff of the modes coupled exactly in the forced response [Hz], default ``FORCE_FACTOR`` times
-        the highest harmonic at the model's own operating point (at least ``basis_hz``); harmonics that
-        move above it with speed still see the higher modes through the Schur complement of
-        :func:`gear_force`.
     damping : DampingChoice or {"structural", "paper"}, optional
         The damping (default: what the model carries, :func:`locodrive.drive.system.apply_damping`).
 
@@ -283,8 +274,6 @@ def reduced_drive(
         raise ModelError("basis_hz", basis_hz, f"a basis cutoff >= the report limit {limit_hz:g} Hz")
     structure = model if isinstance(model, DriveStructure) else drive_structure(model)
     model = structure.model
-    harmonics = harmonics_at(model, operating_state(model)).frequencies_hz
-    force_hz = max(FORCE_FACTOR * float(np.max(harmonics)), basis_hz) if force_hz is None else force_hz
     drive = drive_system(structure, None, damping)
     structure, base = drive.structure, drive.system
     cons = conservative_modes(base)
@@ -306,7 +295,6 @@ def reduced_drive(
         mesh_spring=float(mesh_comp.spring[0, 0]),  # type: ignore[index]
         mesh_dashpot=0.0 if mesh_comp.dashpot is None else float(mesh_comp.dashpot[0, 0]),
         size=size,
-        force_size=max(min(report_count(f, force_hz), n), size),
         report=report,
         limit_hz=float(limit_hz),
         rigid=cons.rigid,
@@ -368,7 +356,9 @@ def _eig_displacements(a: Array, m: int, free: int = 0) -> tuple[Complex, Comple
     The first ``free`` states are the free motions' positions (exact zero roots, deflated by
     :func:`locodrive.analysis.eigen.first_order_eigen`, one implementation with the full model).  Of a
     left eigenvector ``(w_1, w_2)`` of the balanced form (``w^H a = lambda w^H``), ``conj(w_2)`` is the
-    left vector y of the quadratic problem (``y^T (lambda^2 I + lambda C + Lambda) = 0``).  The tolerance
+    left vector y of the quadratic problem (``y^T (lambda^2 I + lambda C + Lambda) = 0``), returned scaled so
+    that the whole left vector times the whole right vector is 1 (the scaling
+    :class:`~locodrive.studies.forces.BasisResolvent` needs; zero for the deflated states).  The tolerance
     returned is that of a well-conditioned root (the bound the studies have always used: one value per
     point).
     """
@@ -377,7 +367,10 @@ def _eig_displacements(a: Array, m: int, free: int = 0) -> tuple[Complex, Comple
     well_conditioned = eig.tolerance if condition is None else eig.tolerance * condition
     left = eig.left_vectors
     assert left is not None  # left=True
-    return eig.eigenvalues, eig.vectors[:m], left[m:].conj(), float(np.max(well_conditioned, initial=0.0))
+    norm = np.einsum("ij,ij->j", left.conj(), eig.vectors)  # 0 for the deflated free motions
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scaled = np.where(norm != 0.0, left[m:].conj() / norm, 0.0)
+    return eig.eigenvalues, eig.vectors[:m], scaled, float(np.max(well_conditioned, initial=0.0))
 
 
 def refine_roots(
@@ -495,6 +488,7 @@ def modes_from_roots(
         shape.
     """
     shapes = top / reduced.scale[:, None]
+    resolvent = basis_resolvent(reduced, lam, shapes, left)
     lam = refine_roots(reduced, velocity, lam, shapes, left)
     real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
     keep = real | (lam.imag > 0)
@@ -504,7 +498,32 @@ def modes_from_roots(
     order = np.argsort(np.abs(lam), kind="stable")
     lam, shapes = lam[order], shapes[:, order]
     paired, mac = pair_by_shape(shapes, lam, np.sqrt(reduced.omega2[: reduced.size]))
-    return ReducedModes(eigenvalues=lam, shapes=shapes, paired=paired, mac=mac, tolerance=tolerance)
+    return ReducedModes(
+        eigenvalues=lam, shapes=shapes, paired=paired, mac=mac, tolerance=tolerance, resolvent=resolvent
+    )
+
+
+def basis_resolvent(
+    reduced: ReducedDrive, lam: Complex, shapes: Complex, left: Complex
+) -> BasisResolvent | None:
+    """The uncorrected eigenpairs of the basis as :class:`~locodrive.studies.forces.BasisResolvent`.
+
+    ``lam`` holds the free motions' zero roots (their left vectors are 0) and either all other roots or one
+    of each complex pair; ``left`` is scaled as :func:`_eig_displacements` returns it.  None if more roots
+    are exactly 0 than there are free motions (an undamped free motion: a defective root).
+    """
+    zero = lam == 0.0
+    if np.count_nonzero(zero) > reduced.rigid:
+        return None
+    real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
+    keep = ~zero & (real | (lam.imag > 0))
+    return BasisResolvent(
+        roots=np.where(real, lam.real + 0j, lam)[keep],
+        right=np.ascontiguousarray(shapes[:, keep]),
+        left=np.ascontiguousarray(left[:, keep]),
+        real=real[keep],
+        free=reduced.rigid,
+    )
 
 
 def gear_force(
@@ -513,14 +532,12 @@ def gear_force(
     adhesion_damping: float,
     nominal_torque: float,
     harmonics: Harmonics | None = None,
+    modes: ReducedModes | None = None,
 ) -> Complex:
-    """Gear-mesh force amplitudes [N] of the model's pulsation harmonics (eq. 22, 27).
+    """Gear-mesh force amplitudes [N] of the model's pulsation harmonics (eq. 22, 27) on all n modes.
 
-    The first ``force_size`` modes are coupled exactly; the higher modes t enter through the Schur
-    complement with their diagonal dynamic stiffness ``D_t = omega_t^2 - omega^2 + i omega C_tt``:
-    ``(Z_rr + omega^2 C_rt D_t^-1 C_tr) y_r = p_r - i omega C_rt D_t^-1 p_t``,
-    ``y_t = D_t^-1 (p_t - i omega C_tr y_r)``; solved through the transposed system for the mesh row
-    (:func:`gear_forces`, one batched LU per harmonic).
+    Solved by :mod:`locodrive.studies.forces`: the basis modes' eigenpairs invert their block, a
+    Richardson iteration couples all truncated modes; nothing is truncated.
 
     Parameters
     ----------
@@ -534,6 +551,8 @@ def gear_force(
     harmonics : Harmonics, optional
         The pulsation harmonics at the operating point (:func:`locodrive.drive.excitation.harmonics_at`);
         default: the model's, at the rotor speed given and the model's own vehicle speed.
+    modes : ReducedModes, optional
+        The point's modes (:func:`reduced_modes`), if already solved.
 
     Returns
     -------
@@ -543,8 +562,11 @@ def gear_force(
         model = reduced.model
         speed = model.operating_point.speed
         harmonics = excitation_harmonics(model.excitation, speed, rotor_speed / (2.0 * np.pi))
-    forces = gear_forces(
+    if modes is None:
+        modes = reduced_modes(reduced, rotor_speed, adhesion_damping)
+    forces, _ = gear_forces(
         reduced,
+        [modes],
         np.array([rotor_speed]),
         np.array([adhesion_damping]),
         harmonics.frequencies_hz[None, :],
@@ -553,22 +575,21 @@ def gear_force(
     return forces[0]
 
 
-#: Points per block of :func:`gear_forces`: small blocks keep the work arrays in cache (measured fastest).
-_FORCE_BLOCK = 2
-
-
 def gear_forces(
     reduced: ReducedDrive,
+    modes: Sequence[ReducedModes],
     rotor_speeds: Array,
     adhesion_dampings: Array,
     frequencies_hz: Array,
     torque_amplitudes: Array,
-) -> Complex:
-    """Gear-mesh force amplitudes [N] at many operating points at once (the arithmetic of :func:`gear_force`).
+) -> tuple[Complex, int]:
+    """Gear-mesh force amplitudes [N] at many operating points at once (:func:`gear_force` of each).
 
     Parameters
     ----------
     reduced : ReducedDrive
+    modes : sequence of ReducedModes
+        The points' modes (their resolvents precondition the solve).
     rotor_speeds, adhesion_dampings : ndarray (P,)
         omega_0 [rad/s] and b per wheel [N m s/rad] of each point.
     frequencies_hz : ndarray (P, K)
@@ -578,63 +599,29 @@ def gear_forces(
 
     Returns
     -------
-    ndarray (P, K) complex
+    forces : ndarray (P, K) complex
+    direct : int
+        Points solved by direct LU instead (:func:`locodrive.studies.forces.mesh_forces`).
 
     Raises
     ------
     AnalysisError
         If a harmonic coincides with an undamped natural frequency (singular dynamic stiffness).
     """
-    frequencies_hz, torque_amplitudes = np.atleast_2d(frequencies_hz), np.atleast_2d(torque_amplitudes)
-    out = np.empty(frequencies_hz.shape, dtype=complex)
-    for start in range(0, out.shape[0], _FORCE_BLOCK):
-        block = slice(start, start + _FORCE_BLOCK)
-        out[block] = _gear_force_block(
-            reduced,
-            np.asarray(rotor_speeds, dtype=float)[block],
-            np.asarray(adhesion_dampings, dtype=float)[block],
-            2.0 * np.pi * frequencies_hz[block],
-            torque_amplitudes[block],
-        )
-    return out
-
-
-def _gear_force_block(reduced: ReducedDrive, spin: Array, b: Array, w: Array, eta: Complex) -> Complex:
-    """:func:`gear_forces` for one block: w (P, K) [rad/s]; one batched LU solve per point and harmonic.
-
-    Only the mesh deformation ``d_n = m_r^T y_r + m_t^T y_t`` is wanted, so the transposed system is
-    solved: with ``g = m_r - i omega C_tr^T D_t^-1 m_t``, ``d_n = u^T rhs + m_t^T D_t^-1 p_t`` where
-    ``Z^T u = g`` and ``Z = Z_rr + omega^2 C_rt D_t^-1 C_tr`` (the same Schur complement).  ``Z^T`` comes out
-    of one real matrix product in complex layout: ``S^T = C_tr^T (w D_t^-1 C_rt^T)`` with the complex
-    right factor read as interleaved real columns.
-    """
-    f, n = reduced.force_size, reduced.omega2.size
-    r, t = slice(0, f), slice(f, None)
-    parts = np.stack([reduced.gyroscopic, reduced.damping, reduced.wheels]).reshape(3, n * n)
-    c = (np.stack([spin, np.ones_like(spin), b], axis=1) @ parts).reshape(-1, n, n)  # C of each point
-    c_rr, c_rt, c_tr = c[:, r, r], c[:, r, t], c[:, t, r]
-    c_tt = np.diagonal(c, axis1=1, axis2=2)[:, t]
-    w2, p, mesh = reduced.omega2, reduced.torque, reduced.mesh
-    ww = w * w
-    d_t = w2[t][None, None, :] - ww[:, :, None] + 1j * w[:, :, None] * c_tt[:, None, :]  # (P, K, t)
-    inv_d = 1.0 / d_t
-    c_rt_t = np.ascontiguousarray(c_rt.transpose(0, 2, 1))  # C_rt^T (P, t, f)
-    right = np.multiply((ww[:, :, None] * inv_d)[:, :, :, None], c_rt_t[:, None], order="C")  # (P, K, t, f)
-    left_factor = np.ascontiguousarray(c_tr.transpose(0, 2, 1))[:, None]  # C_tr^T (P, 1, f, t)
-    z = (left_factor @ right.view(float)).view(complex)  # S^T (P, K, f, f)
-    z.imag += w[:, :, None, None] * c_rr.transpose(0, 2, 1)[:, None]
-    index = np.arange(f)
-    z.real[:, :, index, index] += w2[r][None, None, :] - ww[:, :, None]
-    g = mesh[r][None, None, :] - 1j * w[:, :, None] * np.einsum("ptr,pkt->pkr", c_tr, inv_d * mesh[t])
-    rhs = p[r][None, None, :] - 1j * w[:, :, None] * np.einsum("prt,pkt->pkr", c_rt, inv_d * p[t])
-    try:
-        u = np.linalg.solve(z, g[..., None])[..., 0]
-    except np.linalg.LinAlgError:
-        raise AnalysisError(
-            "a harmonic coincides with an undamped natural frequency (singular dynamic stiffness)"
-        ) from None
-    d_n = np.einsum("pkr,pkr->pk", u, rhs) + inv_d @ (mesh[t] * p[t])
-    return eta * (reduced.mesh_spring + 1j * w * reduced.mesh_dashpot) * d_n
+    w = 2.0 * np.pi * np.atleast_2d(frequencies_hz)
+    spins = np.asarray(rotor_speeds, dtype=float)
+    coefficients = np.stack([spins, np.ones_like(spins), np.asarray(adhesion_dampings, dtype=float)], axis=1)
+    transfer, direct = mesh_forces(
+        reduced.omega2,
+        (reduced.gyroscopic, reduced.damping, reduced.wheels),
+        coefficients,
+        reduced.torque,
+        reduced.mesh,
+        [m.resolvent for m in modes],
+        w,
+    )
+    eta = np.atleast_2d(torque_amplitudes)
+    return eta * (reduced.mesh_spring + 1j * w * reduced.mesh_dashpot) * transfer, direct
 
 
 def evaluate(reduced: ReducedDrive, model: DriveModel, point: OperatingPoint) -> ReducedPoint:
@@ -658,7 +645,7 @@ def evaluate(reduced: ReducedDrive, model: DriveModel, point: OperatingPoint) ->
     modes = reduced_modes(reduced, state.rotor_speed, state.adhesion_damping)
     m0 = nominal_torque_value(model, state)
     harmonics = harmonics_at(model, state)
-    force = gear_force(reduced, state.rotor_speed, state.adhesion_damping, m0, harmonics)
+    force = gear_force(reduced, state.rotor_speed, state.adhesion_damping, m0, harmonics, modes)
     return point_result(reduced, state, modes, m0, harmonics, force)
 
 

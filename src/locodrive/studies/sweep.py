@@ -34,10 +34,9 @@ import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 from threadpoolctl import threadpool_limits
 
 from .. import __version__
@@ -55,6 +54,9 @@ from .lowrank import MIN_LINE
 from .paths import model_value
 from .reduced import LIMIT_HZ, evaluate
 from .roots import is_unstable
+
+if TYPE_CHECKING:  # xarray is imported where a dataset is built or read (start-up time)
+    import xarray as xr
 
 #: Operating axes and their units; any other axis name is a model parameter path.
 OPERATING_AXES = {"creepage": "1", "speed": "m/s", "wheel_load": "N", "rail": "", "wheel_radius": "m"}
@@ -190,6 +192,17 @@ def study_variables(flat: dict[str, np.ndarray], shape: tuple[int, ...]) -> dict
     return {k: v.reshape(shape + v.shape[1:]) for k, v in out.items()}
 
 
+def prepare_dataset() -> None:
+    """Import what building a dataset needs (xarray, and the duck-array modules it looks up on first use).
+
+    The engine calls it while the last chunks of a study are computed elsewhere, so that the import does
+    not add to the wall time.
+    """
+    import xarray as xr
+
+    xr.Variable(("x",), np.zeros(1))
+
+
 def study_dataset(
     model: DriveModel,
     variables: dict[str, np.ndarray],
@@ -198,6 +211,8 @@ def study_dataset(
     attrs: dict[str, Any],
 ) -> xr.Dataset:
     """A labelled dataset of study variables with units, the mode and harmonic axes and the model attrs."""
+    import xarray as xr
+
     data = {}
     for name, values in variables.items():
         extra = ("harmonic",) if name in _HARMONIC_VARS else ("mode",) if name in _MODE_VARS else ()
@@ -403,6 +418,7 @@ def sweep(
         store=store,
         progress=progress,
         line=line,
+        while_waiting=prepare_dataset,
     )
     errors = error_attrs(model, points, flat, settings)
     shape = tuple(len(a.values) for a in axes)
@@ -444,6 +460,8 @@ def write_netcdf(dataset: xr.Dataset, path: str | Path) -> Path:
 
 def read_netcdf(path: str | Path) -> xr.Dataset:
     """Load a study dataset written by :func:`write_netcdf` (fully into memory)."""
+    import xarray as xr
+
     with open(path, "rb") as handle:
         data = handle.read()
     with xr.open_dataset(io.BytesIO(data), engine="scipy") as ds:

@@ -1,0 +1,263 @@
+"""Gear-mesh forces of the pulsation harmonics on all n conservative modes, from the basis modes' eigenpairs.
+
+What it solves.  At a harmonic omega the modal amplitudes of the drive solve, over all n conservative
+modes of :mod:`locodrive.studies.reduced` (mass-normalized, so M = I and K = Lambda),
+
+    Z(omega) y = p,   Z = Lambda - omega^2 I + i omega C,   C = omega_0 G + B_0 + b B_w,
+
+and the mesh force is ``(k_G + i omega c_G) m^T y eta`` (m: the mesh deformation row, p: the modal force
+of a unit air-gap torque, eta the harmonic's torque amplitude; eq. 22 and 27 of the paper).  Nothing is
+truncated: the forces are those of the full model, whatever the basis.
+
+How.  The m basis modes r are the block of Z that the eigen-solution of the point has already
+diagonalized: with the roots lambda_j of the basis' first-order problem, their right displacement vectors
+x_j and left velocity vectors y_j normalized to one over the whole first-order vector,
+
+    Z_rr(omega)^-1 = sum_j x_j y_j^T / (i omega - lambda_j)      (over all roots, conjugates included),
+
+an O(m k) product instead of an LU per harmonic.  This inverse and the diagonal of the truncated block
+``Z_tt`` make the preconditioner ``P`` of a Richardson iteration on the complete system,
+``y <- y + P^-1 (p - Z y)``.  The iteration contracts by the velocity coupling of the basis to the
+truncated modes and among the truncated modes (gyroscopic, damping; about 3e-3 per step on the 109E), so
+the mesh force is converged to round-off in five or six steps.  A point stops when every harmonic's step
+changes ``m^T y`` by less than :data:`STEP_TOLERANCE` relative; a point that has not stopped after
+:data:`MAX_STEPS` (a harmonic next to a lightly damped truncated mode, where ``P`` is poor) is solved
+directly (``numpy.linalg.solve`` of Z, size n) and counted.
+
+Free motions.  A free motion's position state is deflated from the first-order problem (its root is 0
+and its left vector vanishes); in the forced response its position is its velocity over i omega, so its
+rows of x_j are scaled by ``lambda_j / (i omega)``.  An undamped free motion (a defective root 0) has no
+such expansion: the caller solves those points directly (``modes=None``).
+
+Cost per point with one BLAS thread: about 0.1 ms for five harmonics, against 1.1 ms for the five
+82 x 82 LU solves of the previous Schur-complement method (``benchmarks/bench_studies.py``).
+
+Used by :mod:`locodrive.studies.reduced` (the dense path, the single-point :func:`gear_force`) and
+:mod:`locodrive.studies.lowrank` (tracked lines); checked against the full model's direct solve by
+:func:`locodrive.studies.check.reduction_error` and ``tests/studies/test_studies_forces.py``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..component import Array
+from ..errors import AnalysisError
+
+Complex = NDArray[np.complex128]
+
+#: A point has converged when no harmonic's step changes m^T y by more than this, relative (the step
+#: estimates the error before it; the next one, about 3e-3 of it, is left).
+STEP_TOLERANCE = 1e-11
+#: Richardson steps before a point is solved directly.
+MAX_STEPS = 12
+
+
+@dataclass(frozen=True, slots=True)
+class BasisResolvent:
+    """The eigenpairs of the basis modes at one operating point, as an expansion of ``Z_rr(omega)^-1``.
+
+    Attributes
+    ----------
+    roots : ndarray (k,) complex
+        Roots of the basis' first-order problem [rad/s] (uncorrected: exact for ``Z_rr``), one of each
+        complex pair (Im > 0) and every real root, zero roots (deflated free motions) left out.
+    right : ndarray (m, k) complex
+        Displacement parts x_j of the right vectors in modal coordinates (free-motion rows: position of
+        the eigenvector, velocity / lambda_j).
+    left : ndarray (m, k) complex
+        Velocity parts y_j of the left vectors (``y_j^T`` times the first-order input), scaled so that the
+        whole left vector times the whole right vector is 1.
+    real : ndarray (k,) bool
+        Real roots (their conjugate is themselves: no partner term).
+    free : int
+        Number of free motions (the first rows).
+    """
+
+    roots: Complex
+    right: Complex
+    left: Complex
+    real: NDArray[np.bool_]
+    free: int = 0
+
+    def apply(self, omega: Array, v: Complex) -> Complex:
+        """``Z_rr(omega_k)^-1 v[k]`` for each harmonic: omega (K,) [rad/s], v (K, m) -> (K, m)."""
+        return _apply(
+            self.roots[None],
+            self.right[None],
+            self.left[None],
+            self.real[None],
+            self.free,
+            omega[None],
+            v[None],
+        )[0]
+
+
+def _apply(roots, right, left, real, free: int, omega, v) -> Complex:
+    """Batched ``Z_rr^-1 v``: roots (P, k), right/left (P, m, k), real (P, k), omega (P, K), v (P, K, m)."""
+    return _apply_pairs(_pairs(roots, right, left, real), free, omega, v)
+
+
+def _pairs(roots, right, left, real) -> tuple[Complex, Complex, Complex, Complex]:
+    """Every root with its conjugate partner: (P, 2k) roots, (P, m, 2k) left, (P, 2k, m) right^T, weights.
+
+    A real root's partner slot gets weight 0 (it is its own conjugate).
+    """
+    all_roots = np.concatenate([roots, roots.conj()], axis=1)
+    all_left = np.concatenate([left, left.conj()], axis=2)
+    all_right_t = np.concatenate([right, right.conj()], axis=2).transpose(0, 2, 1)
+    weight = np.concatenate([np.ones(real.shape), np.where(real, 0.0, 1.0)], axis=1)
+    return all_roots, all_left, np.ascontiguousarray(all_right_t), weight
+
+
+def _apply_pairs(pairs, free: int, omega, v) -> Complex:
+    """``Z_rr^-1 v`` from :func:`_pairs`: two batched products per application."""
+    roots, left, right_t, weight = pairs
+    iw = 1j * omega[:, :, None]  # (P, K, 1)
+    a = (v @ left) * (weight[:, None, :] / (iw - roots[:, None, :]))  # (P, K, 2k)
+    out = a @ right_t  # (P, K, m)
+    if free:
+        # free-motion rows: the forced position is velocity / (i omega), the eigenvector's velocity / lambda
+        out[:, :, :free] = ((a * roots[:, None, :]) @ right_t[:, :, :free]) / iw
+    return out
+
+
+def mesh_forces(
+    omega2: Array,
+    parts: tuple[Array, Array, Array],
+    coefficients: Array,
+    torque: Array,
+    mesh: Array,
+    resolvents: Sequence[BasisResolvent | None],
+    omega: Array,
+) -> tuple[Complex, int]:
+    """``m^T Z(omega)^-1 p`` at many points and harmonics, by the preconditioned Richardson iteration.
+
+    Parameters
+    ----------
+    omega2 : ndarray (n,)
+        Squared conservative angular frequencies [rad^2/s^2] (Lambda).
+    parts : tuple of three ndarray (n, n)
+        Real matrices whose combination is C at a point: ``(G, B_0, B_w)`` in modal coordinates.
+    coefficients : ndarray (P, 3)
+        Their coefficients at each point: ``(omega_0 [rad/s], 1, b [N m s/rad])``.
+    torque, mesh : ndarray (n,)
+        p and m.
+    resolvents : sequence of BasisResolvent or None
+        Per point; None solves that point directly.
+    omega : ndarray (P, K)
+        Angular frequencies of the harmonics [rad/s].
+
+    Returns
+    -------
+    transfer : ndarray (P, K) complex
+        ``m^T y`` [m per N m].
+    direct : int
+        Points solved directly (no resolvent, or not converged in :data:`MAX_STEPS`).
+
+    Raises
+    ------
+    AnalysisError
+        If a harmonic coincides with an undamped natural frequency (singular Z).
+    """
+    omega = np.atleast_2d(np.asarray(omega, dtype=float))
+    n_points = omega.shape[0]
+    out = np.empty(omega.shape, dtype=complex)
+    iterative = [i for i, r in enumerate(resolvents) if r is not None]
+    todo = [i for i, r in enumerate(resolvents) if r is None]
+    if iterative:
+        groups: dict[tuple, list[int]] = {}
+        for i in iterative:
+            r = resolvents[i]
+            groups.setdefault((r.roots.size, r.free), []).append(i)  # type: ignore[union-attr]
+        for idx in groups.values():
+            done, transfer = _iterate(
+                omega2, parts, coefficients[idx], torque, mesh, [resolvents[i] for i in idx], omega[idx]
+            )
+            out[idx] = transfer
+            todo += [i for i, ok in zip(idx, done, strict=True) if not ok]
+    for i in todo:
+        out[i] = _direct(omega2, parts, coefficients[i], torque, mesh, omega[i])
+    assert out.shape[0] == n_points
+    return out, len(todo)
+
+
+def _velocity_times(stacked: Array, coefficients: Array, y: Complex) -> Complex:
+    """``C y`` for y (P, K, n) complex, ``C = sum_i coefficients[:, i] parts[i]``.
+
+    ``stacked`` is ``[parts[0]^T, parts[1]^T, parts[2]^T]`` (n, 3n): one real product for all points.
+    """
+    p, k, n = y.shape
+    flat = y.reshape(p * k, n)
+    product = (np.concatenate([flat.real, flat.imag]) @ stacked).reshape(2, p, k, 3, n)
+    c = coefficients[:, None, :, None]  # (P, 1, 3, 1)
+    return np.sum(product[0] * c, axis=2) + 1j * np.sum(product[1] * c, axis=2)
+
+
+def _iterate(omega2, parts, coefficients, torque, mesh, resolvents, omega) -> tuple[np.ndarray, Complex]:
+    """Richardson on ``Z y = p`` for a group of points whose resolvents have the same shape."""
+    free = resolvents[0].free
+    basis = _pairs(
+        np.stack([r.roots for r in resolvents]),
+        np.stack([r.right for r in resolvents]),
+        np.stack([r.left for r in resolvents]),
+        np.stack([r.real for r in resolvents]),
+    )
+    m = basis[2].shape[2]
+    stacked = np.hstack([a.T for a in parts])
+    diagonal_c = coefficients @ np.stack([np.diag(a) for a in parts])  # (P, n)
+    z_tt = (
+        omega2[None, None, m:]
+        - (omega * omega)[:, :, None]
+        + 1j * omega[:, :, None] * diagonal_c[:, None, m:]
+    )
+    rhs = np.broadcast_to(torque, omega.shape + torque.shape)
+
+    def precondition(residual: Complex, index: np.ndarray | slice) -> Complex:
+        pairs = basis if isinstance(index, slice) else tuple(a[index] for a in basis)
+        top = _apply_pairs(pairs, free, omega[index], residual[:, :, :m])
+        return np.concatenate([top, residual[:, :, m:] / z_tt[index]], axis=2)
+
+    y = precondition(rhs, slice(None))
+    transfer = y @ mesh
+    done = np.zeros(omega.shape[0], dtype=bool)
+    active: np.ndarray | slice = slice(None)
+    count = omega.shape[0]
+    for _ in range(MAX_STEPS):
+        ya, wa = y[active], omega[active]
+        residual = (
+            rhs[active]
+            - (omega2 - (wa * wa)[:, :, None]) * ya
+            - 1j * wa[:, :, None] * _velocity_times(stacked, coefficients[active], ya)
+        )
+        step = precondition(residual, active)
+        ya += step
+        y[active] = ya
+        new = ya @ mesh
+        transfer[active] = new
+        converged = np.all(np.abs(step @ mesh) <= STEP_TOLERANCE * np.abs(new), axis=1)
+        index = np.arange(count)[active]
+        done[index[converged]] = True
+        if converged.all():
+            break
+        active = index[~converged]
+    return done, transfer
+
+
+def _direct(omega2, parts, coefficients, torque, mesh, omega) -> Complex:
+    """``m^T Z^-1 p`` for the harmonics of one point by LU solves of size n."""
+    c = sum(ci * part for ci, part in zip(coefficients, parts, strict=True))
+    out = np.empty(omega.size, dtype=complex)
+    for k, w in enumerate(omega):
+        z = np.diag(omega2 - w * w) + 1j * w * c
+        try:
+            out[k] = mesh @ np.linalg.solve(z, torque)
+        except np.linalg.LinAlgError:
+            raise AnalysisError(
+                "a harmonic coincides with an undamped natural frequency (singular dynamic stiffness)"
+            ) from None
+    return out
