@@ -2,7 +2,7 @@
 
 References: the full drive's harmonic response (``analysis.response.harmonic_response``: assembled
 physical matrices, one LU solve of size 127 per harmonic, no modal transformation) and a direct LU of
-the modal dynamic stiffness Z(omega) of all 127 modes.  The Richardson iteration truncates nothing, so
+the modal dynamic stiffness Z(omega) of all 127 modes.  The iteration truncates nothing, so
 both must agree to round-off, not merely to the 1e-6 goal of issue 12.
 """
 
@@ -76,7 +76,7 @@ def test_basis_resolvent_inverts_the_basis_block(model, reduced):
 
 
 def test_direct_fallback_gives_the_same_forces(model, reduced, monkeypatch):
-    """A point that does not converge within MAX_STEPS is solved directly: same numbers, counted."""
+    """A point that does not converge within MAX_STEPS steps is solved directly: same numbers, counted."""
     _, state, modes = _state_and_modes(reduced, model, 1e-2, 220.0)
     h = harmonics_at(model, state)
     args = (

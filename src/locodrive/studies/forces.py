@@ -16,21 +16,27 @@ x_j and left velocity vectors y_j normalized to one over the whole first-order v
     Z_rr(omega)^-1 = sum_j x_j y_j^T / (i omega - lambda_j)      (over all roots, conjugates included),
 
 an O(m k) product instead of an LU per harmonic.  This inverse and the diagonal of the truncated block
-``Z_tt`` make the preconditioner ``P`` of a Richardson iteration on the complete system,
-``y <- y + P^-1 (p - Z y)``.  The iteration contracts by the velocity coupling of the basis to the
-truncated modes and among the truncated modes (gyroscopic, damping; about 3e-3 per step on the 109E), so
-the mesh force is converged to round-off in five or six steps.  A point stops when every harmonic's step
-changes ``m^T y`` by less than :data:`STEP_TOLERANCE` relative; a point that has not stopped after
-:data:`MAX_STEPS` (a harmonic next to a lightly damped truncated mode, where ``P`` is poor) is solved
-directly (``numpy.linalg.solve`` of Z, size n) and counted.
+``Z_tt`` make a block Gauss-Seidel preconditioner, applied to the residual of the complete system:
+
+    e = p - Z y,   d_r = Z_rr^-1 e_r,   d_t = D_t^-1 (e_t - Z_tr d_r),   y <- y + d.
+
+In this residual form the fixed point is the exact solution whatever the accuracy of the eigenpairs
+(they set only the rate).  It contracts by the velocity coupling of the basis to the truncated modes and
+among the truncated modes (gyroscopic, damping): on the 109E by about 1e-6 per step at 5 km/h and 1e-3
+at 220 km/h, where the highest harmonic nears the first truncated modes, so the mesh force is converged
+to round-off in three to five steps.  The points of a group step together until every harmonic's step
+changes ``m^T y`` by less than :data:`STEP_TOLERANCE` relative; a point that has not converged after
+:data:`MAX_STEPS` steps (a harmonic next to a lightly damped truncated mode, where the diagonal of Z_tt
+is a poor inverse) is solved directly (``numpy.linalg.solve`` of Z, size n) and counted.
 
 Free motions.  A free motion's position state is deflated from the first-order problem (its root is 0
 and its left vector vanishes); in the forced response its position is its velocity over i omega, so its
 rows of x_j are scaled by ``lambda_j / (i omega)``.  An undamped free motion (a defective root 0) has no
 such expansion: the caller solves those points directly (``modes=None``).
 
-Cost per point with one BLAS thread: about 0.1 ms for five harmonics, against 1.1 ms for the five
-82 x 82 LU solves of the previous Schur-complement method (``benchmarks/bench_studies.py``).
+Cost per point with one BLAS thread: a few products of size m and n per sweep and harmonic, against
+five 82 x 82 LU solves (1.1 ms) of the previous Schur-complement method, which coupled only the 82 modes
+below three times the highest harmonic (2.3e-8 off the full model).
 
 Used by :mod:`locodrive.studies.reduced` (the dense path, the single-point :func:`gear_force`) and
 :mod:`locodrive.studies.lowrank` (tracked lines); checked against the full model's direct solve by
@@ -50,10 +56,10 @@ from ..errors import AnalysisError
 
 Complex = NDArray[np.complex128]
 
-#: A point has converged when no harmonic's step changes m^T y by more than this, relative (the step
-#: estimates the error before it; the next one, about 3e-3 of it, is left).
+#: A point has converged when no harmonic's step changes m^T y by more than this, relative (the change
+#: estimates the error before the step; at most 1e-3 of it is left after).
 STEP_TOLERANCE = 1e-11
-#: Richardson steps before a point is solved directly.
+#: Steps after the first before a point is solved directly.
 MAX_STEPS = 12
 
 
@@ -135,7 +141,7 @@ def mesh_forces(
     resolvents: Sequence[BasisResolvent | None],
     omega: Array,
 ) -> tuple[Complex, int]:
-    """``m^T Z(omega)^-1 p`` at many points and harmonics, by the preconditioned Richardson iteration.
+    """``m^T Z(omega)^-1 p`` at many points and harmonics, by the block Gauss-Seidel iteration.
 
     Parameters
     ----------
@@ -186,20 +192,27 @@ def mesh_forces(
     return out, len(todo)
 
 
-def _velocity_times(stacked: Array, coefficients: Array, y: Complex) -> Complex:
-    """``C y`` for y (P, K, n) complex, ``C = sum_i coefficients[:, i] parts[i]``.
+def _coupling(stacked: Array, coefficients: Array, y: Complex, rows: int) -> Complex:
+    """``C[:, cols] y`` for y (P, K, cols) complex, ``C = sum_i coefficients[:, i] parts[i]``.
 
-    ``stacked`` is ``[parts[0]^T, parts[1]^T, parts[2]^T]`` (n, 3n): one real product for all points.
+    ``stacked`` holds ``[parts[0][:, cols]^T, parts[1][:, cols]^T, parts[2][:, cols]^T]`` (cols, 3 rows):
+    one real product for all points and harmonics.
     """
     p, k, n = y.shape
     flat = y.reshape(p * k, n)
-    product = (np.concatenate([flat.real, flat.imag]) @ stacked).reshape(2, p, k, 3, n)
+    product = (np.concatenate([flat.real, flat.imag]) @ stacked).reshape(2, p, k, 3, rows)
     c = coefficients[:, None, :, None]  # (P, 1, 3, 1)
     return np.sum(product[0] * c, axis=2) + 1j * np.sum(product[1] * c, axis=2)
 
 
 def _iterate(omega2, parts, coefficients, torque, mesh, resolvents, omega) -> tuple[np.ndarray, Complex]:
-    """Richardson on ``Z y = p`` for a group of points whose resolvents have the same shape."""
+    """Block Gauss-Seidel steps on the residual of ``Z y = p`` for points whose resolvents have one shape.
+
+    With the residual ``e = p - Z y``: ``d_r = Z_rr^-1 e_r``, ``d_t = D_t^-1 (e_t - Z_tr d_r)`` (D_t the
+    diagonal of Z_tt), ``y += d``.  In this residual form the iteration's fixed point is the exact
+    solution whatever the accuracy of the eigenpairs (they only set the rate).  All points and harmonics
+    of the group at once, until every point has converged.
+    """
     free = resolvents[0].free
     basis = _pairs(
         np.stack([r.roots for r in resolvents]),
@@ -207,44 +220,30 @@ def _iterate(omega2, parts, coefficients, torque, mesh, resolvents, omega) -> tu
         np.stack([r.left for r in resolvents]),
         np.stack([r.real for r in resolvents]),
     )
-    m = basis[2].shape[2]
-    stacked = np.hstack([a.T for a in parts])
-    diagonal_c = coefficients @ np.stack([np.diag(a) for a in parts])  # (P, n)
-    z_tt = (
-        omega2[None, None, m:]
-        - (omega * omega)[:, :, None]
-        + 1j * omega[:, :, None] * diagonal_c[:, None, m:]
-    )
-    rhs = np.broadcast_to(torque, omega.shape + torque.shape)
-
-    def precondition(residual: Complex, index: np.ndarray | slice) -> Complex:
-        pairs = basis if isinstance(index, slice) else tuple(a[index] for a in basis)
-        top = _apply_pairs(pairs, free, omega[index], residual[:, :, :m])
-        return np.concatenate([top, residual[:, :, m:] / z_tt[index]], axis=2)
-
-    y = precondition(rhs, slice(None))
-    transfer = y @ mesh
+    n, m = omega2.size, basis[2].shape[2]
+    r, t = slice(0, m), slice(m, None)
+    all_columns = np.hstack([a.T for a in parts])  # (n, 3n): C y
+    from_r = np.hstack([a[t, r].T for a in parts])  # (m, 3 (n - m)): C[t, r] d_r
+    c_tt = coefficients @ np.stack([np.diag(a)[t] for a in parts])  # (P, n - m)
+    iw = 1j * omega[:, :, None]
+    d_t = omega2[None, None, t] - (omega * omega)[:, :, None] + iw * c_tt[:, None, :]
+    stiffness = omega2[None, None, :] - (omega * omega)[:, :, None]
+    y = np.zeros((*omega.shape, n), dtype=complex)
+    residual = np.broadcast_to(torque, y.shape)
+    transfer = np.zeros(omega.shape, dtype=complex)
     done = np.zeros(omega.shape[0], dtype=bool)
-    active: np.ndarray | slice = slice(None)
-    count = omega.shape[0]
-    for _ in range(MAX_STEPS):
-        ya, wa = y[active], omega[active]
-        residual = (
-            rhs[active]
-            - (omega2 - (wa * wa)[:, :, None]) * ya
-            - 1j * wa[:, :, None] * _velocity_times(stacked, coefficients[active], ya)
-        )
-        step = precondition(residual, active)
-        ya += step
-        y[active] = ya
-        new = ya @ mesh
-        transfer[active] = new
-        converged = np.all(np.abs(step @ mesh) <= STEP_TOLERANCE * np.abs(new), axis=1)
-        index = np.arange(count)[active]
-        done[index[converged]] = True
-        if converged.all():
+    for step in range(MAX_STEPS + 1):
+        if step:
+            residual = torque - stiffness * y - iw * _coupling(all_columns, coefficients, y, n)
+        d_r = _apply_pairs(basis, free, omega, residual[:, :, r])
+        d_t_step = (residual[:, :, t] - iw * _coupling(from_r, coefficients, d_r, n - m)) / d_t
+        y[:, :, r] += d_r
+        y[:, :, t] += d_t_step
+        change = d_r @ mesh[r] + d_t_step @ mesh[t]
+        transfer = transfer + change
+        done = np.all(np.abs(change) <= STEP_TOLERANCE * np.abs(transfer), axis=1)
+        if done.all():
             break
-        active = index[~converged]
     return done, transfer
 
 

@@ -321,27 +321,94 @@ def _unambiguous(lam: Complex, size: int) -> bool:
     return bool(distance.min(initial=np.inf) > SEPARATION)
 
 
-def _modes(
-    reduced: ReducedDrive, ref: _Reference, lam: Complex, z: Complex, tolerance: float, velocity: Array
-) -> ReducedModes:
-    """The point's modes from tracked roots and vectors, by the dense path's correction, filter and pairing.
+def _batch_modes(
+    reduced: ReducedDrive,
+    tracked: Sequence[tuple[_Reference, Complex, Complex]],
+    tolerance: Array,
+    coefficients: Array,
+) -> list[ReducedModes | None]:
+    """The points' modes from tracked roots and vectors, by the dense path's correction, filter and pairing.
 
     The left vectors follow from the right ones: with the conjugate roots' vectors ``conj(z)[partner]``
     the tracked vectors form the complete eigenvector matrix V of T (r x r), and the left vectors' velocity
-    parts are the rows of ``V^-1 X^-1 [0; I]`` (one LU solve).
+    parts are the rows of ``V^-1 X^-1 [0; I]`` (one LU solve per point).  Points with the same reference
+    and the same number of real roots are solved together.  None for a point whose tracked vectors are
+    dependent (V singular): tracking was ambiguous there.
     """
+    groups: dict[tuple[int, int], list[int]] = {}
+    reals = []
+    for i, (ref, lam, _) in enumerate(tracked):
+        real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
+        reals.append(real)
+        groups.setdefault((id(ref), int(np.count_nonzero(real))), []).append(i)
+    out: list[ReducedModes | None] = [None] * len(tracked)
+    for members in groups.values():
+        ref = tracked[members[0]][0]
+        lam = np.stack([tracked[i][1] for i in members])
+        z = np.stack([tracked[i][2] for i in members])
+        complete = np.stack(
+            [np.hstack([tracked[i][2], tracked[i][2][:, ~reals[i]].conj()[ref.partner]]) for i in members]
+        )
+        left, solved = _left_vectors(complete, ref.velocity_inverse, lam.shape[1])
+        members = [i for i, ok in zip(members, solved, strict=True) if ok]
+        if not members:
+            continue
+        lam, z, left = lam[solved], z[solved], left[solved]
+        out_of_group = _group_modes(reduced, ref, lam, z, left, tolerance[members], coefficients[members])
+        for i, modes in zip(members, out_of_group, strict=True):
+            out[i] = modes
+    return out
+
+
+def _left_vectors(complete: Complex, velocity_inverse: Complex, k: int) -> tuple[Complex, np.ndarray]:
+    """Velocity parts of the tracked left vectors (P, m, k), and which points had independent vectors."""
+    p, r, _ = complete.shape
+    rhs = np.broadcast_to(velocity_inverse, (p, r, velocity_inverse.shape[1]))
+    try:
+        return np.linalg.solve(complete, rhs)[:, :k].transpose(0, 2, 1), np.ones(p, dtype=bool)
+    except np.linalg.LinAlgError:  # find the singular ones
+        left = np.zeros((p, velocity_inverse.shape[1], k), dtype=complex)
+        solved = np.ones(p, dtype=bool)
+        for j in range(p):
+            try:
+                left[j] = np.linalg.solve(complete[j], velocity_inverse)[:k].T
+            except np.linalg.LinAlgError:
+                solved[j] = False
+        return left, solved
+
+
+def _group_modes(
+    reduced: ReducedDrive,
+    ref: _Reference,
+    lam: Complex,
+    z: Complex,
+    left: Complex,
+    tolerance: Array,
+    coefficients: Array,
+) -> list[ReducedModes]:
+    """:func:`~locodrive.studies.reduced.modes_from_roots` for points tracked from one reference."""
+    p, r, k = z.shape
     d = reduced.rigid
-    upper, lower = _upper(lam)
+    flat = z.transpose(1, 0, 2).reshape(r, p * k)
+    top = np.concatenate(
+        [(ref.free_top @ flat).reshape(d, p, k), (ref.top @ flat).reshape(-1, p, k)]
+    ).transpose(1, 0, 2)
     with np.errstate(divide="ignore", invalid="ignore"):
-        top = np.vstack([(ref.free_top @ z) / lam[None, :], ref.top @ z])
-    real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
-    complete = np.hstack([z, z[:, ~real].conj()[ref.partner]])
-    left = np.linalg.solve(complete, ref.velocity_inverse)[: lam.size].T  # LinAlgError if singular
-    top[:, lower], left[:, lower] = top[:, lower].conj(), left[:, lower].conj()
-    free = np.eye(reduced.size, d, dtype=complex)
-    roots = np.concatenate([np.zeros(d, dtype=complex), upper])
+        top[:, :d] /= lam[:, None, :]
+    upper = lam.copy()
+    lower = lam.imag < 0  # a track may end on the conjugate: the dense path keeps Im >= 0
+    upper[lower] = lam[lower].conj()
+    top = np.where(lower[:, None, :], top.conj(), top)
+    left = np.where(lower[:, None, :], left.conj(), left)
+    free = np.broadcast_to(np.eye(reduced.size, d, dtype=complex), (p, reduced.size, d))
+    roots = np.concatenate([np.zeros((p, d), dtype=complex), upper], axis=1)
     return modes_from_roots(
-        reduced, velocity, roots, np.hstack([free, top]), np.hstack([np.zeros_like(free), left]), tolerance
+        reduced,
+        coefficients,
+        roots,
+        np.concatenate([free, top], axis=2),
+        np.concatenate([np.zeros_like(free), left], axis=2),
+        tolerance,
     )
 
 
@@ -412,11 +479,7 @@ def track_line(
     size = ref.mu.size
     lam, z = ref.mu[ref.tracked], np.eye(size, dtype=complex)[:, ref.tracked]
     history = [(ref.creepage, lam, z)]
-
-    def velocity(i: int) -> Array:
-        return velocity_matrix(reduced, spin_per_unit * (1.0 + s_all[i]), b_all[i])
-
-    modes = [_modes(reduced, ref, lam, z, tolerance[0], velocity(0))]
+    tracked = [(ref, lam, z)]
     fallbacks = iterations = 0
     for i in range(1, s_all.size):
         s0, b = s_all[i], b_all[i]
@@ -426,13 +489,7 @@ def track_line(
             start, z_start = _predict(history, s0)
         new_lam, new_z, converged, steps = _newton(ref, start, z_start, s0, b)
         iterations += steps
-        accepted = converged and _unambiguous(new_lam, size)
-        if accepted:
-            try:
-                point = _modes(reduced, ref, new_lam, new_z, tolerance[i], velocity(i))
-            except np.linalg.LinAlgError:  # the tracked vectors are dependent: ambiguous as well
-                accepted = False
-        if accepted:
+        if converged and _unambiguous(new_lam, size):
             lam, z = new_lam, new_z
             history = [*history[-2:], (s0, lam, z)]
         else:  # ambiguous: the brute-force path at this point, and a new reference
@@ -441,7 +498,14 @@ def track_line(
             assert ref is not None  # the deflated states do not depend on the point
             lam, z = ref.mu[ref.tracked], np.eye(size, dtype=complex)[:, ref.tracked]
             history = [(s0, lam, z)]
-            point = _modes(reduced, ref, lam, z, tolerance[i], velocity(i))
+        tracked.append((ref, lam, z))
+    coefficients = np.stack([spin_per_unit * (1.0 + s_all), np.ones_like(s_all), b_all], axis=1)
+    found = _batch_modes(reduced, tracked, tolerance, coefficients)
+    modes = []
+    for i, point in enumerate(found):
+        if point is None:  # dependent tracked vectors: ambiguous as well
+            fallbacks += 1
+            point = dense(i)
         modes.append(point)
     check = 0.0
     if s_all.size > 1:

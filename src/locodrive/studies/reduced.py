@@ -20,8 +20,9 @@ with the left and right vectors of the reduced eigen-solution.  On the 109E (58 
 of 127) over s0 in [1e-4, 0.02], v in [5, 220] km/h, the damped roots with |lambda| / 2 pi below 3 kHz
 agree with the full model within 1e-8 relative (8e-5 without the correction), and the gear-force
 amplitudes of the five harmonics, which truncate nothing, within 1e-9 relative of
-:func:`locodrive.analysis.response.harmonic_response` (direct solve).  :func:`locodrive.studies.check.reduction_error` measures both at any sample points;
-``tests/studies`` checks them.
+:func:`locodrive.analysis.response.harmonic_response` (direct solve).
+:func:`locodrive.studies.check.reduction_error` measures both at any sample points; ``tests/studies``
+checks them.
 
 Per point the work is one eig of size 2m with left and right vectors (about 8 ms for m = 58 with one BLAS
 thread) and a few products per harmonic, against 2 x 127 for the full model (about 60 ms with pairing and
@@ -374,7 +375,7 @@ def _eig_displacements(a: Array, m: int, free: int = 0) -> tuple[Complex, Comple
 
 
 def refine_roots(
-    reduced: ReducedDrive, velocity: Array, roots: Complex, right: Complex, left: Complex
+    reduced: ReducedDrive, coefficients: Array, roots: Complex, right: Complex, left: Complex
 ) -> Complex:
     """Correct the reduced model's roots for the velocity coupling to the truncated modes (one Newton step).
 
@@ -390,38 +391,47 @@ def refine_roots(
     Parameters
     ----------
     reduced : ReducedDrive
-    velocity : ndarray (n, n)
-        ``C`` over all modes at the point (:func:`velocity_matrix` without ``size``).
-    roots : ndarray (k,) complex
+    coefficients : ndarray (P, 3)
+        ``(omega_0 [rad/s], 1, b [N m s/rad])`` of each point: ``C = omega_0 G + B_0 + b B_w``
+        (:func:`velocity_matrix`).
+    roots : ndarray (P, k) complex
         Roots of the reduced model [rad/s].
-    right, left : ndarray (m, k) complex
+    right, left : ndarray (P, m, k) complex
         Their right and left displacement vectors in the m basis modes (any scaling).
 
     Returns
     -------
-    ndarray (k,) complex
+    ndarray (P, k) complex
         The corrected roots [rad/s].
     """
-    m = right.shape[0]
+    p, m, k = right.shape
     r, t = slice(0, m), slice(m, None)
-    if velocity.shape[0] == m:
+    if reduced.omega2.size == m:
         return roots
+    parts = np.stack([reduced.gyroscopic, reduced.damping, reduced.wheels]).reshape(3, -1)
+    c = (coefficients @ parts).reshape(p, reduced.omega2.size, reduced.omega2.size)  # C of each point
+
+    def times(block: Array, z: Complex) -> Complex:
+        """``block[p] @ z[p]`` for real blocks (P, a, b) and complex z (P, b, k): two real products."""
+        both = block @ np.concatenate([z.real, z.imag], axis=2)
+        return both[:, :, :k] + 1j * both[:, :, k:]
+
     lam2 = roots * roots
-    d_t = lam2[None, :] + roots[None, :] * np.diag(velocity)[t][:, None] + reduced.omega2[t][:, None]
-    coupling = np.einsum(
-        "tk,tk->k", _real_times(velocity[r, t].T, left), _real_times(velocity[t, r], right) / d_t
-    )
-    slope = 2.0 * roots * np.einsum("ik,ik->k", left, right) + np.einsum(
-        "ik,ik->k", left, _real_times(velocity[r, r], right)
-    )
+    c_tt = np.diagonal(c, axis1=1, axis2=2)[:, t]  # (P, t)
+    d_t = lam2[:, None, :] + roots[:, None, :] * c_tt[:, :, None] + reduced.omega2[None, t, None]
+    to_t = times(c[:, t, r], right)  # C_tr x (P, t, k)
+    from_t = times(c[:, r, t].transpose(0, 2, 1), left)  # C_rt^T y (P, t, k)
+    coupling = np.einsum("ptk,ptk->pk", from_t, to_t / d_t)
+    within = times(c[:, r, r], right)  # C_rr x (P, m, k)
+    slope = 2.0 * roots * np.einsum("pik,pik->pk", left, right) + np.einsum("pik,pik->pk", left, within)
     with np.errstate(divide="ignore", invalid="ignore"):
         step = np.where(slope != 0.0, lam2 * coupling / slope, 0.0)
     return roots + step
 
 
-def _real_times(a: Array, z: Complex) -> Complex:
-    """``a @ z`` for real a and complex z as two real products (numpy would promote a to complex)."""
-    return a @ z.real + 1j * (a @ z.imag)
+def velocity_coefficients(rotor_speed: float, adhesion_damping: float) -> Array:
+    """``(omega_0, 1, b)``: the coefficients of ``(G, B_0, B_w)`` in C (:func:`velocity_matrix`)."""
+    return np.array([rotor_speed, 1.0, adhesion_damping])
 
 
 def first_order_matrix(reduced: ReducedDrive, velocity: Array) -> Array:
@@ -455,52 +465,73 @@ def reduced_modes(reduced: ReducedDrive, rotor_speed: float, adhesion_damping: f
     -------
     ReducedModes
     """
-    c = velocity_matrix(reduced, rotor_speed, adhesion_damping)
+    c = velocity_matrix(reduced, rotor_speed, adhesion_damping, reduced.size)
     lam, top, left, tolerance = _eig_displacements(
         first_order_matrix(reduced, c), reduced.size, reduced.rigid
     )
-    return modes_from_roots(reduced, c, lam, top, left, tolerance)
+    coefficients = velocity_coefficients(rotor_speed, adhesion_damping)[None]
+    return modes_from_roots(reduced, coefficients, lam[None], top[None], left[None], [tolerance])[0]
 
 
 def modes_from_roots(
-    reduced: ReducedDrive, velocity: Array, lam: Complex, top: Complex, left: Complex, tolerance: float
-) -> ReducedModes:
+    reduced: ReducedDrive,
+    coefficients: Array,
+    lam: Complex,
+    top: Complex,
+    left: Complex,
+    tolerance: Sequence[float],
+) -> list[ReducedModes]:
     """Roots and shapes as a study reports them, from eigenpairs of the balanced first-order matrix.
+
+    Several points at once (the expensive products of :func:`refine_roots` are shared); each point's
+    roots must number the same k.
 
     Parameters
     ----------
     reduced : ReducedDrive
-    velocity : ndarray (n, n)
-        C over all modes at the point (for :func:`refine_roots`).
-    lam : ndarray (k,) complex
+    coefficients : ndarray (P, 3)
+        ``(omega_0, 1, b)`` of each point (:func:`velocity_coefficients`).
+    lam : ndarray (P, k) complex
         Eigenvalues [rad/s]: all 2m, or at least every real one and one of each complex pair.
-    top : ndarray (m, k) complex
+    top : ndarray (P, m, k) complex
         The first m rows (``S eta``) of their right eigenvectors.
-    left : ndarray (m, k) complex
-        The displacement parts of their left vectors (``conj(w_2)``, see :func:`_eig_displacements`).
-    tolerance : float
-        Round-off bound on the real parts [rad/s].
+    left : ndarray (P, m, k) complex
+        The displacement parts of their left vectors (``conj(w_2)``, scaled as
+        :func:`_eig_displacements` returns them).
+    tolerance : sequence of float
+        Round-off bound on the real parts [rad/s] of each point.
 
     Returns
     -------
-    ReducedModes
+    list of ReducedModes
         Corrected roots with Im >= 0 by |lambda|, shapes in modal coordinates (unit 2-norm), pairing by
         shape.
     """
-    shapes = top / reduced.scale[:, None]
-    resolvent = basis_resolvent(reduced, lam, shapes, left)
-    lam = refine_roots(reduced, velocity, lam, shapes, left)
-    real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
-    keep = real | (lam.imag > 0)
-    lam = np.where(real, lam.real + 0j, lam)[keep]
-    shapes = shapes[:, keep]
-    shapes /= np.linalg.norm(shapes, axis=0)
-    order = np.argsort(np.abs(lam), kind="stable")
-    lam, shapes = lam[order], shapes[:, order]
-    paired, mac = pair_by_shape(shapes, lam, np.sqrt(reduced.omega2[: reduced.size]))
-    return ReducedModes(
-        eigenvalues=lam, shapes=shapes, paired=paired, mac=mac, tolerance=tolerance, resolvent=resolvent
-    )
+    shapes = top / reduced.scale[None, :, None]
+    corrected = refine_roots(reduced, coefficients, lam, shapes, left)
+    omega = np.sqrt(reduced.omega2[: reduced.size])
+    out = []
+    for i, roots in enumerate(corrected):
+        resolvent = basis_resolvent(reduced, lam[i], shapes[i], left[i])
+        real = np.abs(roots.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(roots), 1.0)
+        keep = real | (roots.imag > 0)
+        kept = np.where(real, roots.real + 0j, roots)[keep]
+        vectors = shapes[i][:, keep]
+        vectors = vectors / np.linalg.norm(vectors, axis=0)
+        order = np.argsort(np.abs(kept), kind="stable")
+        kept, vectors = kept[order], vectors[:, order]
+        paired, mac = pair_by_shape(vectors, kept, omega)
+        out.append(
+            ReducedModes(
+                eigenvalues=kept,
+                shapes=vectors,
+                paired=paired,
+                mac=mac,
+                tolerance=float(tolerance[i]),
+                resolvent=resolvent,
+            )
+        )
+    return out
 
 
 def basis_resolvent(
@@ -516,11 +547,13 @@ def basis_resolvent(
     if np.count_nonzero(zero) > reduced.rigid:
         return None
     real = np.abs(lam.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(lam), 1.0)
-    keep = ~zero & (real | (lam.imag > 0))
+    keep = np.flatnonzero(~zero & (real | (lam.imag > 0)))
+    if keep.size and keep[-1] - keep[0] + 1 == keep.size:  # one block (the tracked roots): views
+        keep = slice(int(keep[0]), int(keep[-1]) + 1)
     return BasisResolvent(
         roots=np.where(real, lam.real + 0j, lam)[keep],
-        right=np.ascontiguousarray(shapes[:, keep]),
-        left=np.ascontiguousarray(left[:, keep]),
+        right=shapes[:, keep],
+        left=left[:, keep],
         real=real[keep],
         free=reduced.rigid,
     )
@@ -537,7 +570,7 @@ def gear_force(
     """Gear-mesh force amplitudes [N] of the model's pulsation harmonics (eq. 22, 27) on all n modes.
 
     Solved by :mod:`locodrive.studies.forces`: the basis modes' eigenpairs invert their block, a
-    Richardson iteration couples all truncated modes; nothing is truncated.
+    block Gauss-Seidel iteration couples all truncated modes; nothing is truncated.
 
     Parameters
     ----------
