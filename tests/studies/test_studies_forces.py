@@ -81,7 +81,8 @@ def test_direct_fallback_gives_the_same_forces(model, reduced, monkeypatch):
     h = harmonics_at(model, state)
     args = (
         reduced.omega2,
-        (reduced.gyroscopic, reduced.damping, reduced.wheels),
+        (reduced.gyroscopic, reduced.damping),
+        reduced.wheel_factor,
         np.array([[state.rotor_speed, 1.0, state.adhesion_damping]]),
         reduced.torque,
         reduced.mesh,

@@ -134,7 +134,8 @@ def _apply_pairs(pairs, free: int, omega, v) -> Complex:
 
 def mesh_forces(
     omega2: Array,
-    parts: tuple[Array, Array, Array],
+    parts: tuple[Array, Array],
+    wheel_factor: Array,
     coefficients: Array,
     torque: Array,
     mesh: Array,
@@ -147,10 +148,12 @@ def mesh_forces(
     ----------
     omega2 : ndarray (n,)
         Squared conservative angular frequencies [rad^2/s^2] (Lambda).
-    parts : tuple of three ndarray (n, n)
-        Real matrices whose combination is C at a point: ``(G, B_0, B_w)`` in modal coordinates.
+    parts : tuple of two ndarray (n, n)
+        ``(G, B_0)`` in modal coordinates.
+    wheel_factor : ndarray (n, q)
+        ``L`` of the wheels' unit dampers ``B_w = L L^T`` (rank q <= 2).
     coefficients : ndarray (P, 3)
-        Their coefficients at each point: ``(omega_0 [rad/s], 1, b [N m s/rad])``.
+        ``(omega_0 [rad/s], 1, b [N m s/rad])`` at each point: ``C = omega_0 G + B_0 + b B_w``.
     torque, mesh : ndarray (n,)
         p and m.
     resolvents : sequence of BasisResolvent or None
@@ -182,36 +185,58 @@ def mesh_forces(
             groups.setdefault((r.roots.size, r.free), []).append(i)  # type: ignore[union-attr]
         for idx in groups.values():
             done, transfer = _iterate(
-                omega2, parts, coefficients[idx], torque, mesh, [resolvents[i] for i in idx], omega[idx]
+                omega2,
+                _Velocity(*parts, wheel_factor),
+                coefficients[idx],
+                torque,
+                mesh,
+                [resolvents[i] for i in idx],
+                omega[idx],
             )
             out[idx] = transfer
             todo += [i for i, ok in zip(idx, done, strict=True) if not ok]
     for i in todo:
-        out[i] = _direct(omega2, parts, coefficients[i], torque, mesh, omega[i])
+        dense = (*parts, wheel_factor @ wheel_factor.T)
+        out[i] = _direct(omega2, dense, coefficients[i], torque, mesh, omega[i])
     assert out.shape[0] == n_points
     return out, len(todo)
 
 
-def _coupling(stacked: Array, coefficients: Array, y: Complex, rows: int) -> Complex:
-    """``C[:, cols] y`` for y (P, K, cols) complex, ``C = sum_i coefficients[:, i] parts[i]``.
+@dataclass(frozen=True, slots=True)
+class _Velocity:
+    """``C = omega_0 G + B_0 + b L L^T`` in modal coordinates (G, B_0 dense, the wheel dampers of rank q)."""
 
-    ``stacked`` holds ``[parts[0][:, cols]^T, parts[1][:, cols]^T, parts[2][:, cols]^T]`` (cols, 3 rows):
-    one real product for all points and harmonics.
-    """
-    p, k, n = y.shape
-    flat = y.reshape(p * k, n)
-    product = (np.concatenate([flat.real, flat.imag]) @ stacked).reshape(2, p, k, 3, rows)
-    c = coefficients[:, None, :, None]  # (P, 1, 3, 1)
-    return np.sum(product[0] * c, axis=2) + 1j * np.sum(product[1] * c, axis=2)
+    gyroscopic: Array
+    damping: Array
+    wheel_factor: Array
+
+    def diagonal(self, coefficients: Array, index: slice) -> Array:
+        """``diag(C)[index]`` at each point (P, len)."""
+        wheels = np.sum(self.wheel_factor[index] ** 2, axis=1)
+        parts = np.stack([np.diag(self.gyroscopic)[index], np.diag(self.damping)[index], wheels])
+        return coefficients @ parts
+
+    def times(self, coefficients: Array, y: Complex, rows: slice, cols: slice) -> Complex:
+        """``C[rows, cols] y`` for y (P, K, cols) complex: one real product for all points and harmonics."""
+        p, k, n = y.shape
+        flat = y.reshape(p * k, n)
+        both = np.concatenate([flat.real, flat.imag])  # (2 P K, cols)
+        dense = np.hstack([self.gyroscopic[rows, cols].T, self.damping[rows, cols].T])
+        product = (both @ dense).reshape(2, p, k, 2, -1)
+        wheels = ((both @ self.wheel_factor[cols]) @ self.wheel_factor[rows].T).reshape(2, p, k, -1)
+        c = coefficients[:, None, :, None]  # (P, 1, 3, 1)
+        total = product[:, :, :, 0] * c[:, :, 0] + product[:, :, :, 1] * c[:, :, 1] + wheels * c[:, :, 2]
+        return total[0] + 1j * total[1]
 
 
-def _iterate(omega2, parts, coefficients, torque, mesh, resolvents, omega) -> tuple[np.ndarray, Complex]:
+def _iterate(omega2, velocity: _Velocity, coefficients, torque, mesh, resolvents, omega):
     """Block Gauss-Seidel steps on the residual of ``Z y = p`` for points whose resolvents have one shape.
 
     With the residual ``e = p - Z y``: ``d_r = Z_rr^-1 e_r``, ``d_t = D_t^-1 (e_t - Z_tr d_r)`` (D_t the
     diagonal of Z_tt), ``y += d``.  In this residual form the iteration's fixed point is the exact
     solution whatever the accuracy of the eigenpairs (they only set the rate).  All points and harmonics
-    of the group at once, until every point has converged.
+    of the group at once, until every point has converged.  Returns which points converged and their
+    ``m^T y`` (P, K).
     """
     free = resolvents[0].free
     basis = _pairs(
@@ -221,12 +246,11 @@ def _iterate(omega2, parts, coefficients, torque, mesh, resolvents, omega) -> tu
         np.stack([r.real for r in resolvents]),
     )
     n, m = omega2.size, basis[2].shape[2]
-    r, t = slice(0, m), slice(m, None)
-    all_columns = np.hstack([a.T for a in parts])  # (n, 3n): C y
-    from_r = np.hstack([a[t, r].T for a in parts])  # (m, 3 (n - m)): C[t, r] d_r
-    c_tt = coefficients @ np.stack([np.diag(a)[t] for a in parts])  # (P, n - m)
+    r, t, every = slice(0, m), slice(m, None), slice(None)
     iw = 1j * omega[:, :, None]
-    d_t = omega2[None, None, t] - (omega * omega)[:, :, None] + iw * c_tt[:, None, :]
+    d_t = (
+        omega2[None, None, t] - (omega * omega)[:, :, None] + iw * velocity.diagonal(coefficients, t)[:, None]
+    )
     stiffness = omega2[None, None, :] - (omega * omega)[:, :, None]
     y = np.zeros((*omega.shape, n), dtype=complex)
     residual = np.broadcast_to(torque, y.shape)
@@ -234,9 +258,9 @@ def _iterate(omega2, parts, coefficients, torque, mesh, resolvents, omega) -> tu
     done = np.zeros(omega.shape[0], dtype=bool)
     for step in range(MAX_STEPS + 1):
         if step:
-            residual = torque - stiffness * y - iw * _coupling(all_columns, coefficients, y, n)
+            residual = torque - stiffness * y - iw * velocity.times(coefficients, y, every, every)
         d_r = _apply_pairs(basis, free, omega, residual[:, :, r])
-        d_t_step = (residual[:, :, t] - iw * _coupling(from_r, coefficients, d_r, n - m)) / d_t
+        d_t_step = (residual[:, :, t] - iw * velocity.times(coefficients, d_r, t, r)) / d_t
         y[:, :, r] += d_r
         y[:, :, t] += d_t_step
         change = d_r @ mesh[r] + d_t_step @ mesh[t]

@@ -153,14 +153,11 @@ class _Reference:
     tracked: np.ndarray  # indices of the tracked roots (Im > 0 or real)
     partner: np.ndarray  # conj(X[:, i]) = X[:, partner[i]]: a conjugate root's vector is conj(z)[partner]
     velocity_inverse: Complex  # X^-1 [0; I] (r, m): the velocity columns of the left vectors
-    top: Complex  # position rows of X that are not deflated (m - d, r)
-    free_top: Complex  # S_j times the free motions' velocity rows: their positions are this / lambda (d, r)
+    vectors: Complex  # X (r, r): rows the positions not deflated (m - d), then the velocities (m)
 
 
 def _factors(reduced: ReducedDrive) -> _Factors:
     m, d = reduced.size, reduced.rigid
-    w_vals, w_vecs = np.linalg.eigh(reduced.wheels[:m, :m])
-    keep = w_vals > RANK_CUT * max(w_vals.max(initial=0.0), 1e-300)
     u, sv, vt = np.linalg.svd(reduced.gyroscopic[:m, :m])
     k = int(np.count_nonzero(sv > RANK_CUT * max(sv.max(initial=0.0), 1e-300)))
     parts = [reduced.gyroscopic[:m, :m], reduced.damping[:m, :m], reduced.wheels[:m, :m]]
@@ -168,7 +165,7 @@ def _factors(reduced: ReducedDrive) -> _Factors:
     scale, w2 = reduced.scale, reduced.omega2[:m]
     fixed = float(np.sum(scale[d:] ** 2) + np.sum((w2[d:] / scale[d:]) ** 2))
     return _Factors(
-        wheels=w_vecs[:, keep] * np.sqrt(w_vals[keep]),
+        wheels=reduced.wheel_factor[:m],
         gyro_left=u[:, :k] * sv[:k],
         gyro_right=vt[:k],
         gram=gram,
@@ -217,8 +214,7 @@ def _reference(
         tracked=np.flatnonzero(real | (mu.imag > 0)),
         partner=partner,
         velocity_inverse=velocity_inverse,
-        top=x[: m - d],
-        free_top=x_vel[:d] * reduced.scale[:d, None],
+        vectors=x,
     )
 
 
@@ -329,11 +325,8 @@ def _batch_modes(
 ) -> list[ReducedModes | None]:
     """The points' modes from tracked roots and vectors, by the dense path's correction, filter and pairing.
 
-    The left vectors follow from the right ones: with the conjugate roots' vectors ``conj(z)[partner]``
-    the tracked vectors form the complete eigenvector matrix V of T (r x r), and the left vectors' velocity
-    parts are the rows of ``V^-1 X^-1 [0; I]`` (one LU solve per point).  Points with the same reference
-    and the same number of real roots are solved together.  None for a point whose tracked vectors are
-    dependent (V singular): tracking was ambiguous there.
+    Points with the same reference and the same number of real roots are solved together.  None for a
+    point whose tracked vectors are dependent (tracking was ambiguous there).
     """
     groups: dict[tuple[int, int], list[int]] = {}
     reals = []
@@ -342,65 +335,99 @@ def _batch_modes(
         reals.append(real)
         groups.setdefault((id(ref), int(np.count_nonzero(real))), []).append(i)
     out: list[ReducedModes | None] = [None] * len(tracked)
+    m = reduced.size
     for members in groups.values():
         ref = tracked[members[0]][0]
         lam = np.stack([tracked[i][1] for i in members])
         z = np.stack([tracked[i][2] for i in members])
-        complete = np.stack(
-            [np.hstack([tracked[i][2], tracked[i][2][:, ~reals[i]].conj()[ref.partner]]) for i in members]
-        )
-        left, solved = _left_vectors(complete, ref.velocity_inverse, lam.shape[1])
-        members = [i for i, ok in zip(members, solved, strict=True) if ok]
-        if not members:
+        p, r, k = z.shape
+        flat = z.transpose(1, 0, 2).reshape(r, p * k)
+        vectors = (ref.vectors @ flat).reshape(r, p, k).transpose(1, 0, 2)  # X z: A_RR's own coordinates
+        left, solved = _left_vectors(vectors, np.stack([reals[i] for i in members]), m)
+        if not solved.any():
             continue
-        lam, z, left = lam[solved], z[solved], left[solved]
-        out_of_group = _group_modes(reduced, ref, lam, z, left, tolerance[members], coefficients[members])
-        for i, modes in zip(members, out_of_group, strict=True):
+        members = [i for i, ok in zip(members, solved, strict=True) if ok]
+        found = _group_modes(
+            reduced,
+            lam[solved],
+            vectors[solved],
+            left[solved],
+            tolerance[members],
+            coefficients[members],
+        )
+        for i, modes in zip(members, found, strict=True):
             out[i] = modes
     return out
 
 
-def _left_vectors(complete: Complex, velocity_inverse: Complex, k: int) -> tuple[Complex, np.ndarray]:
-    """Velocity parts of the tracked left vectors (P, m, k), and which points had independent vectors."""
-    p, r, _ = complete.shape
-    rhs = np.broadcast_to(velocity_inverse, (p, r, velocity_inverse.shape[1]))
+def _left_vectors(vectors: Complex, real: np.ndarray, m: int) -> tuple[Complex, np.ndarray]:
+    """Velocity parts of the tracked roots' left vectors (P, m, k), and which points had independent vectors.
+
+    The tracked right vectors u_j (in A_RR's coordinates, P x r x k) with the conjugates of the complex ones
+    are the complete eigenvector matrix of the real matrix A_RR, whose inverse has the left vectors as
+    rows.  Written as ``[a + i b, a - i b] = [a, b] [[I, I], [i I, -i I]]`` (and a real root's vector as
+    its phase times a real vector) it is a real matrix R times a block-diagonal one, so one real LU of R
+    (a quarter of the work of the complex one) gives them: the row of ``a + i b`` is
+    ``(R^-1_a - i R^-1_b) / 2``, that of a real root ``R^-1_c / phase``.  Only the velocity columns are
+    solved for.
+    """
+    p, r, k = vectors.shape
+    rhs = np.zeros((r, m))
+    rhs[r - m :] = np.eye(m)
+    count = np.count_nonzero(~real[0])  # the same number of complex roots in the group
+    order = np.argsort(real, axis=1, kind="stable")  # complex first, then real, per point
+    picked = np.take_along_axis(vectors, order[:, None, :], axis=2)
+    pairs, singles = picked[:, :, :count], picked[:, :, count:]
+    at = np.argmax(np.abs(singles), axis=1)
+    phase = np.take_along_axis(singles, at[:, None, :], axis=1)[:, 0]
+    phase = phase / np.abs(phase)
+    real_matrix = np.concatenate([pairs.real, pairs.imag, (singles / phase[:, None, :]).real], axis=2)
+    solved = np.ones(p, dtype=bool)
     try:
-        return np.linalg.solve(complete, rhs)[:, :k].transpose(0, 2, 1), np.ones(p, dtype=bool)
+        inverse = np.linalg.solve(real_matrix, np.broadcast_to(rhs, (p, r, m)))
     except np.linalg.LinAlgError:  # find the singular ones
-        left = np.zeros((p, velocity_inverse.shape[1], k), dtype=complex)
-        solved = np.ones(p, dtype=bool)
+        inverse = np.zeros((p, r, m))
         for j in range(p):
             try:
-                left[j] = np.linalg.solve(complete[j], velocity_inverse)[:k].T
+                inverse[j] = np.linalg.solve(real_matrix[j], rhs)
             except np.linalg.LinAlgError:
                 solved[j] = False
-        return left, solved
+    rows = np.concatenate(
+        [
+            0.5 * (inverse[:, :count] - 1j * inverse[:, count : 2 * count]),
+            inverse[:, 2 * count :] / phase[:, :, None],
+        ],
+        axis=1,
+    )  # (P, k, m) in the sorted order
+    left = np.empty((p, k, m), dtype=complex)
+    np.put_along_axis(left, order[:, :, None], rows, axis=1)
+    return left.transpose(0, 2, 1), solved
 
 
 def _group_modes(
     reduced: ReducedDrive,
-    ref: _Reference,
     lam: Complex,
-    z: Complex,
+    vectors: Complex,
     left: Complex,
     tolerance: Array,
     coefficients: Array,
 ) -> list[ReducedModes]:
-    """:func:`~locodrive.studies.reduced.modes_from_roots` for points tracked from one reference."""
-    p, r, k = z.shape
-    d = reduced.rigid
-    flat = z.transpose(1, 0, 2).reshape(r, p * k)
-    top = np.concatenate(
-        [(ref.free_top @ flat).reshape(d, p, k), (ref.top @ flat).reshape(-1, p, k)]
-    ).transpose(1, 0, 2)
+    """:func:`~locodrive.studies.reduced.modes_from_roots` for points tracked from one reference.
+
+    ``vectors`` are the right vectors in A_RR's coordinates (P, r, k): the positions ``S eta`` of the
+    modes not deflated, then the velocities; a free motion's position is its velocity over lambda.
+    """
+    p = vectors.shape[0]
+    m, d = reduced.size, reduced.rigid
+    free_rows = vectors[:, m - d : m] * reduced.scale[None, :d, None]
     with np.errstate(divide="ignore", invalid="ignore"):
-        top[:, :d] /= lam[:, None, :]
+        top = np.concatenate([free_rows / lam[:, None, :], vectors[:, : m - d]], axis=1)
     upper = lam.copy()
     lower = lam.imag < 0  # a track may end on the conjugate: the dense path keeps Im >= 0
     upper[lower] = lam[lower].conj()
     top = np.where(lower[:, None, :], top.conj(), top)
     left = np.where(lower[:, None, :], left.conj(), left)
-    free = np.broadcast_to(np.eye(reduced.size, d, dtype=complex), (p, reduced.size, d))
+    free = np.broadcast_to(np.eye(m, d, dtype=complex), (p, m, d))
     roots = np.concatenate([np.zeros((p, d), dtype=complex), upper], axis=1)
     return modes_from_roots(
         reduced,

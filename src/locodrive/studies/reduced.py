@@ -91,6 +91,9 @@ class ReducedDrive:
         Their squared angular frequencies [rad^2/s^2].
     gyroscopic, damping, wheels : ndarray (n, n)
         ``Phi^T G Phi`` (per unit spin speed), ``Phi^T B_0 Phi``, ``Phi^T B_w Phi`` (per unit b).
+    wheel_factor : ndarray (n, q)
+        ``L`` with ``Phi^T B_w Phi = L L^T`` (q <= 2: a damper per wheel; eigenvalues below 1e-13 of the
+        largest dropped as round-off).
     torque, mesh : ndarray (n,)
         Modal force of a unit air-gap torque ``Phi^T e`` and mesh deformation ``delta^T Phi``.
     mesh_spring, mesh_dashpot : float
@@ -115,6 +118,7 @@ class ReducedDrive:
     gyroscopic: Array
     damping: Array
     wheels: Array
+    wheel_factor: Array
     torque: Array
     mesh: Array
     mesh_spring: float
@@ -283,6 +287,7 @@ def reduced_drive(
     size = min(max(report_count(f, basis_hz), report + 3), n)
     phi = cons.shapes
     b0, bw = _split_damping(drive)
+    wheels = phi.T @ bw @ phi
     mesh_comp = base.component(MESH)
     return ReducedDrive(
         model=structure.model,
@@ -290,7 +295,8 @@ def reduced_drive(
         omega2=np.maximum(cons.eigenvalues, 0.0),
         gyroscopic=phi.T @ base.gyroscopic @ phi,
         damping=phi.T @ b0 @ phi,
-        wheels=phi.T @ bw @ phi,
+        wheels=wheels,
+        wheel_factor=_psd_factor(wheels),
         torque=phi.T @ _torque_vector(structure),
         mesh=phi.T @ base.deformation_vector(MESH)[0],
         mesh_spring=float(mesh_comp.spring[0, 0]),  # type: ignore[index]
@@ -302,6 +308,13 @@ def reduced_drive(
         flank=structure.flank,
         damping_label=drive.damping_label,
     )
+
+
+def _psd_factor(matrix: Array, cut: float = 1e-13) -> Array:
+    """``L`` (n, q) with ``matrix = L L^T`` for a positive semi-definite matrix of low rank q."""
+    values, vectors = np.linalg.eigh(matrix)
+    keep = values > cut * max(values.max(initial=0.0), 1e-300)
+    return vectors[:, keep] * np.sqrt(values[keep])
 
 
 def _torque_vector(structure: DriveStructure) -> Array:
@@ -646,7 +659,8 @@ def gear_forces(
     coefficients = np.stack([spins, np.ones_like(spins), np.asarray(adhesion_dampings, dtype=float)], axis=1)
     transfer, direct = mesh_forces(
         reduced.omega2,
-        (reduced.gyroscopic, reduced.damping, reduced.wheels),
+        (reduced.gyroscopic, reduced.damping),
+        reduced.wheel_factor,
         coefficients,
         reduced.torque,
         reduced.mesh,
