@@ -281,14 +281,14 @@ def study_key(model: DriveModel, points: Sequence[StudyPoint], settings: Setting
 
 
 def _local_results(
-    tasks: dict[int, ChunkTask], workers: int | None, while_waiting: Callable[[], None] | None = None
+    tasks: dict[int, ChunkTask], workers: int | None, meanwhile: Callable[[], None] | None = None
 ) -> Iterator[tuple[int, dict[str, np.ndarray]]]:
     """Results of the chunks, computed by ``workers`` processes: this one and ``workers - 1`` spawned ones.
 
     This process is already warm (model read, nominal reduced model built), so it takes a share of the
-    work instead of waiting: every chunk is submitted to the pool, and this process computes, from the
-    back, each one that no worker has started yet (``Future.cancel`` succeeds exactly for those).  When
-    none is left it calls ``while_waiting`` once and collects the workers' results.  Which process
+    work instead of waiting: every chunk is submitted to the pool, ``meanwhile`` is called once while the
+    workers start, and this process computes, from the back, each chunk that no worker has started yet
+    (``Future.cancel`` succeeds exactly for those), then collects the workers' results.  Which process
     computes a chunk does not change its numbers (one BLAS thread everywhere).
     """
     count = workers or os.cpu_count() or 1
@@ -299,12 +299,12 @@ def _local_results(
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=count - 1, mp_context=context, initializer=exit_with_parent) as pool:
         futures = {pool.submit(evaluate_chunk, task): index for index, task in tasks.items()}
+        if meanwhile is not None:  # while the workers start (a spawned process imports for ~0.5 s)
+            meanwhile()
         for future in reversed(list(futures)):
             if future.cancel():
                 index = futures.pop(future)
                 yield index, evaluate_chunk(tasks[index])
-        if while_waiting is not None:
-            while_waiting()
         for future in as_completed(futures):
             yield futures[future], future.result()
 
@@ -350,7 +350,7 @@ def run_points(
     progress: bool = True,
     on_chunk: Callable[[int], None] | None = None,
     line: int = 1,
-    while_waiting: Callable[[], None] | None = None,
+    meanwhile: Callable[[], None] | None = None,
 ) -> dict[str, np.ndarray]:
     """Evaluate all points, in parallel, resumably; one row per point in the order given.
 
@@ -374,9 +374,9 @@ def run_points(
     line : int
         Points per line of creepage (consecutive points that differ only in s0): chunks hold whole lines
         so that the low-rank path can track them.
-    while_waiting : callable, optional
-        Called once when this process has computed its share of the chunks and waits for the local
-        workers' (e.g. to import what the caller needs next); not called on a Dask cluster.
+    meanwhile : callable, optional
+        Called once while the local workers start (e.g. to import what the caller needs next); not
+        called on a Dask cluster or when this process computes alone.
 
     Returns
     -------
@@ -401,7 +401,7 @@ def run_points(
             meta = {"model_sha256": text_hash(model.source_text), "points": len(points), "chunk_size": size}
             chunk_store = ChunkStore(store, study_key(model, points, settings, size), meta)
         return _run_chunks(
-            chunks, model, settings, chunk_store, scheduler, workers, progress, on_chunk, while_waiting
+            chunks, model, settings, chunk_store, scheduler, workers, progress, on_chunk, meanwhile
         )
 
 
@@ -414,7 +414,7 @@ def _run_chunks(
     workers: int | None,
     progress: bool,
     on_chunk: Callable[[int], None] | None,
-    while_waiting: Callable[[], None] | None = None,
+    meanwhile: Callable[[], None] | None = None,
 ) -> dict[str, np.ndarray]:
     points = sum(len(c) for c in chunks)
     results: dict[int, dict[str, np.ndarray]] = {}
@@ -431,7 +431,7 @@ def _run_chunks(
     source = (
         _dask_results(todo, scheduler)
         if scheduler is not None
-        else _local_results(todo, workers, while_waiting)
+        else _local_results(todo, workers, meanwhile)
     )
     with bar:
         for index, arrays in source:

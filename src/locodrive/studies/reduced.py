@@ -343,25 +343,29 @@ def pair_by_shape(shapes: Complex, eigenvalues: Complex, omega: Array) -> tuple[
 
     Parameters
     ----------
-    shapes : ndarray (m, k) complex
-        Root shapes in modal coordinates, unit 2-norm columns.
-    eigenvalues : ndarray (k,) complex
+    shapes : ndarray (m, k) or (P, m, k) complex
+        Root shapes in modal coordinates, unit 2-norm columns (of P points).
+    eigenvalues : ndarray (k,) or (P, k) complex
         Roots [rad/s].
     omega : ndarray (m,)
         Conservative angular frequencies [rad/s].
 
     Returns
     -------
-    paired : ndarray (m,) int
-    mac : ndarray (m,)
+    paired : ndarray (m,) or (P, m) int
+    mac : ndarray (m,) or (P, m)
     """
+    single = shapes.ndim == 2
+    shapes, eigenvalues = np.atleast_3d(shapes.T).T, np.atleast_2d(eigenvalues)  # (P, m, k), (P, k)
     mac = np.abs(shapes) ** 2
-    w_c, w_d = omega[:, None], np.abs(eigenvalues)[None, :]
+    w_c, w_d = omega[None, :, None], np.abs(eigenvalues)[:, None, :]
     cost = 1.0 - mac + _FREQUENCY_WEIGHT * np.abs(w_d - w_c) / (w_c + w_d + 2.0 * np.pi)
-    rows, cols = optimal_assignment(cost)
-    paired = np.zeros(omega.size, dtype=int)
-    paired[rows] = cols
-    return paired, mac[np.arange(omega.size), paired]
+    paired = np.zeros((shapes.shape[0], omega.size), dtype=int)
+    for i, point_cost in enumerate(cost):
+        rows, cols = optimal_assignment(point_cost)
+        paired[i, rows] = cols
+    macs = np.take_along_axis(mac, paired[:, :, None], axis=2)[:, :, 0]
+    return (paired[0], macs[0]) if single else (paired, macs)
 
 
 def _eig_displacements(a: Array, m: int, free: int = 0) -> tuple[Complex, Complex, Complex, float]:
@@ -523,27 +527,37 @@ def modes_from_roots(
     shapes = top / reduced.scale[None, :, None]
     corrected = refine_roots(reduced, coefficients, lam, shapes, left)
     omega = np.sqrt(reduced.omega2[: reduced.size])
-    out = []
-    for i, roots in enumerate(corrected):
-        resolvent = basis_resolvent(reduced, lam[i], shapes[i], left[i])
-        real = np.abs(roots.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(roots), 1.0)
-        keep = real | (roots.imag > 0)
-        kept = np.where(real, roots.real + 0j, roots)[keep]
-        vectors = shapes[i][:, keep]
-        vectors = vectors / np.linalg.norm(vectors, axis=0)
-        order = np.argsort(np.abs(kept), kind="stable")
-        kept, vectors = kept[order], vectors[:, order]
-        paired, mac = pair_by_shape(vectors, kept, omega)
-        out.append(
-            ReducedModes(
-                eigenvalues=kept,
-                shapes=vectors,
-                paired=paired,
-                mac=mac,
-                tolerance=float(tolerance[i]),
-                resolvent=resolvent,
+    real = np.abs(corrected.imag) <= REAL_ROOT_TOLERANCE * np.maximum(np.abs(corrected), 1.0)
+    keep = real | (corrected.imag > 0)
+    if keep.all():  # one of each pair already (tracked lines): all points at once
+        points = [(np.where(real, corrected.real + 0j, corrected), shapes)]
+    else:
+        points = [
+            (
+                np.where(real[i], corrected[i].real + 0j, corrected[i])[None, keep[i]],
+                shapes[i][None][:, :, keep[i]],
             )
-        )
+            for i in range(corrected.shape[0])
+        ]
+    out = []
+    for roots, vectors in points:
+        vectors = vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
+        order = np.argsort(np.abs(roots), axis=1, kind="stable")
+        roots = np.take_along_axis(roots, order, axis=1)
+        vectors = np.take_along_axis(vectors, order[:, None, :], axis=2)
+        paired, mac = pair_by_shape(vectors, roots, omega)
+        for j in range(roots.shape[0]):
+            i = len(out)
+            out.append(
+                ReducedModes(
+                    eigenvalues=roots[j],
+                    shapes=vectors[j],
+                    paired=paired[j],
+                    mac=mac[j],
+                    tolerance=float(tolerance[i]),
+                    resolvent=basis_resolvent(reduced, lam[i], shapes[i], left[i]),
+                )
+            )
     return out
 
 

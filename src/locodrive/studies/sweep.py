@@ -195,8 +195,8 @@ def study_variables(flat: dict[str, np.ndarray], shape: tuple[int, ...]) -> dict
 def prepare_dataset() -> None:
     """Import what building a dataset needs (xarray, and the duck-array modules it looks up on first use).
 
-    The engine calls it while the last chunks of a study are computed elsewhere, so that the import does
-    not add to the wall time.
+    The engine calls it while its worker processes start, so that the import does not add to the wall
+    time.
     """
     import xarray as xr
 
@@ -418,7 +418,7 @@ def sweep(
         store=store,
         progress=progress,
         line=line,
-        while_waiting=prepare_dataset,
+        meanwhile=prepare_dataset,
     )
     errors = error_attrs(model, points, flat, settings)
     shape = tuple(len(a.values) for a in axes)
