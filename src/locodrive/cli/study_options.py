@@ -82,7 +82,12 @@ def parse_values(
 
 def add_execution_options(p: argparse.ArgumentParser) -> None:
     """``--workers``, ``--scheduler``, ``--no-resume``, ``--no-progress``."""
-    p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: all cores)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="processes that compute, this one included (default: all cores)",
+    )
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask cluster (tcp://host:8786)")
     p.add_argument("--no-resume", action="store_true", help="ignore finished chunks of an interrupted run")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
