@@ -41,13 +41,15 @@ brute-force path) and becomes the new reference.  Checkpoint: the last point of 
 densely as well; the largest relative difference of its roots is returned (``check_error``) and, if it
 exceeds :data:`CHECK_TOLERANCE`, the whole line is recomputed densely.
 
-Shapes, root correction and pairing.  The displacement rows of the eigenvectors follow from the tracked
-vectors in one product per point.  The reduced model corrects each root for the coupling to the truncated
-modes (:func:`locodrive.studies.reduced.refine_roots`), which needs the left vectors: with the conjugate
-roots' vectors ``conj(z)[partner]`` (exact for the real matrix A) the tracked vectors form the complete
-eigenvector matrix V of T, and the velocity parts of the left vectors are the rows of
-``V^-1 X^-1 [0; I]`` (one LU solve per point).  Correction, filtering and pairing with the conservative
-modes are then the dense path's own (:func:`locodrive.studies.reduced.modes_from_roots`), so a mode is
+Shapes, root correction and pairing.  After a line is tracked, its points are finished in batches (points
+with the same reference and number of real roots).  The eigenvectors in A_RR's own coordinates are
+``X z``, one product per batch.  The reduced model corrects each root for the coupling to the truncated
+modes (:func:`locodrive.studies.reduced.refine_roots`), which needs the left vectors: the tracked vectors
+with the conjugates of the complex ones are the complete eigenvector matrix of the real matrix A_RR,
+``[a + i b, a - i b] = [a, b] [[I, I], [i I, -i I]]``, so one real LU of ``[a, b]`` per point gives the
+velocity parts of the left vectors (:func:`_left_vectors`; a quarter of the work of the complex LU of the
+complete matrix in T's coordinates).  Correction, filtering and pairing with the conservative modes are
+then the dense path's own (:func:`locodrive.studies.reduced.modes_from_roots`, batched), so a mode is
 identified the same way on both paths.
 
 Gear forces.  The harmonics' frequencies differ per point (laws of the rotor speed), so no factorization at
