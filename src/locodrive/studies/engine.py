@@ -286,9 +286,10 @@ def _local_results(
     """Results of the chunks, computed by ``workers`` processes: this one and ``workers - 1`` spawned ones.
 
     This process is already warm (model read, nominal reduced model built), so it takes a share of the
-    work instead of waiting: every chunk is submitted to the pool, ``meanwhile`` is called once while the
-    workers start, and this process computes, from the back, each chunk that no worker has started yet
-    (``Future.cancel`` succeeds exactly for those), then collects the workers' results.  Which process
+    work instead of waiting: every chunk is submitted to the pool, and this process computes, from the
+    back, each chunk that no worker has started yet (``Future.cancel`` succeeds exactly for those), then
+    collects the workers' results.  ``meanwhile`` is called once, after this process's first chunk (the
+    workers have started by then, a spawned process needs about 0.5 s).  Which process
     computes a chunk does not change its numbers (one BLAS thread everywhere).
     """
     count = workers or os.cpu_count() or 1
@@ -299,12 +300,16 @@ def _local_results(
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=count - 1, mp_context=context, initializer=exit_with_parent) as pool:
         futures = {pool.submit(evaluate_chunk, task): index for index, task in tasks.items()}
-        if meanwhile is not None:  # while the workers start (a spawned process imports for ~0.5 s)
-            meanwhile()
+        pending = meanwhile
         for future in reversed(list(futures)):
             if future.cancel():
                 index = futures.pop(future)
                 yield index, evaluate_chunk(tasks[index])
+            if pending is not None:  # after the first chunk: the workers have started by now
+                pending()
+                pending = None
+        if pending is not None:
+            pending()
         for future in as_completed(futures):
             yield futures[future], future.result()
 
@@ -375,7 +380,7 @@ def run_points(
         Points per line of creepage (consecutive points that differ only in s0): chunks hold whole lines
         so that the low-rank path can track them.
     meanwhile : callable, optional
-        Called once while the local workers start (e.g. to import what the caller needs next); not
+        Called once while the local workers compute (e.g. to import what the caller needs next); not
         called on a Dask cluster or when this process computes alone.
 
     Returns

@@ -193,14 +193,15 @@ def study_variables(flat: dict[str, np.ndarray], shape: tuple[int, ...]) -> dict
 
 
 def prepare_dataset() -> None:
-    """Import what building a dataset needs (xarray, and the duck-array modules it looks up on first use).
+    """Import what building and writing a dataset needs (xarray, the duck-array modules it looks up on
+    first use, its NetCDF writer).
 
-    The engine calls it while its worker processes start, so that the import does not add to the wall
+    The engine calls it while its worker processes compute, so that the import does not add to the wall
     time.
     """
     import xarray as xr
 
-    xr.Variable(("x",), np.zeros(1))
+    xr.Dataset({"x": ("x", np.zeros(1))}).to_netcdf(engine="scipy")  # also the NetCDF writer's imports
 
 
 def study_dataset(
