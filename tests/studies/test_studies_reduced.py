@@ -62,10 +62,43 @@ def test_root_correction_is_what_meets_the_bound(model, reduced):
 
     point = [ld.OperatingPoint(creepage=2e-3, speed=5.0 / 3.6, wheel_load=1e5)]
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(red, "refine_roots", lambda reduced, velocity, roots, right, left: roots)
+        patch.setattr(red, "refine_roots", lambda reduced, coefficients, roots, right, left: roots)
         check = reduction_error(reduced, model, point)
     assert check.eigenvalue_error > 10 * ERROR_BOUND
     assert reduction_error(reduced, model, point).eigenvalue_error < ERROR_BOUND
+
+
+def _slopes(reduced, modes, rotor_speed, adhesion_damping):
+    """``y^T (2 lambda I + C_rr) x`` of every root from its right and left vectors."""
+    from locodrive.studies.reduced import velocity_matrix
+
+    res = modes.resolvent
+    c = velocity_matrix(reduced, rotor_speed, adhesion_damping, reduced.size)
+    return 2 * res.roots * np.einsum("ik,ik->k", res.left, res.right) + np.einsum(
+        "ik,ik->k", res.left, c @ res.right
+    )
+
+
+def test_left_vectors_are_scaled_to_a_unit_newton_slope(model, reduced):
+    """refine_roots takes the slope y^T (2 lambda + C_rr) x as 1: the linearization's normalization.
+
+    Checked from the vectors both paths hand over (the dense eigen-solution and a tracked line), at a
+    point with complex and real roots.
+    """
+    from locodrive.studies import lowrank
+    from locodrive.studies.reduced import checked_state, reduced_modes
+
+    points = [ld.OperatingPoint(creepage=s0, speed=5.0 / 3.6, wheel_load=1e5) for s0 in (1e-3, 2e-3, 3e-3)]
+    states = [checked_state(reduced, model, p) for p in points]
+    dense = reduced_modes(reduced, states[-1].rotor_speed, states[-1].adhesion_damping)
+    spin = states[0].rotor_speed / (1 + states[0].point.creepage)
+    tracked, *_ = lowrank.track_line(
+        reduced, spin, [s.point.creepage for s in states], [s.adhesion_damping for s in states]
+    )
+    assert np.any(np.abs(dense.resolvent.roots.imag) == 0)  # real roots among them
+    for modes in (dense, tracked[-1]):
+        slopes = _slopes(reduced, modes, states[-1].rotor_speed, states[-1].adhesion_damping)
+        np.testing.assert_allclose(slopes, 1.0, atol=1e-9)
 
 
 def test_pairing_matches_the_modal_table(model, reduced):

@@ -405,6 +405,12 @@ def refine_roots(
     the error falls from O(|C_rt|^2 / omega_t^2) to its square (measured on the 109E: from 8e-5 to
     below 1e-7, ``tests/studies``).  Free-motion roots (0) stay exactly 0.
 
+    The left vectors come scaled so that the whole left vector of the balanced first-order form times the
+    whole right vector is 1 (:func:`_eig_displacements`, :func:`locodrive.studies.lowrank._left_vectors`).
+    For the linearization of ``T`` that product is ``y^T (2 lambda I + C_rr) x`` (with
+    ``w_1 = -S^-1 Lambda y / lambda`` and ``y^T T_rr(lambda) x = 0``), so the Newton slope is 1; a free
+    motion's zero root has a zero left vector and stays 0.
+
     Parameters
     ----------
     reduced : ReducedDrive
@@ -414,7 +420,7 @@ def refine_roots(
     roots : ndarray (P, k) complex
         Roots of the reduced model [rad/s].
     right, left : ndarray (P, m, k) complex
-        Their right and left displacement vectors in the m basis modes (any scaling).
+        Their right and left displacement vectors in the m basis modes, scaled as above.
 
     Returns
     -------
@@ -439,11 +445,7 @@ def refine_roots(
     to_t = times(c[:, t, r], right)  # C_tr x (P, t, k)
     from_t = times(c[:, r, t].transpose(0, 2, 1), left)  # C_rt^T y (P, t, k)
     coupling = np.einsum("ptk,ptk->pk", from_t, to_t / d_t)
-    within = times(c[:, r, r], right)  # C_rr x (P, m, k)
-    slope = 2.0 * roots * np.einsum("pik,pik->pk", left, right) + np.einsum("pik,pik->pk", left, within)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        step = np.where(slope != 0.0, lam2 * coupling / slope, 0.0)
-    return roots + step
+    return roots + lam2 * coupling  # the slope y^T (2 lambda + C_rr) x is 1 (see above)
 
 
 def velocity_coefficients(rotor_speed: float, adhesion_damping: float) -> Array:
