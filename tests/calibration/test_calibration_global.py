@@ -17,7 +17,12 @@ from calibration_cases import builtin_document, parameter_block, perturbed, synt
 from locodrive.calibration import target_from_toml
 from locodrive.calibration.fast import fast_model
 from locodrive.calibration.paths import get_value, with_value, with_values
-from locodrive.calibration.search import CharacterObjective, global_search
+from locodrive.calibration.search import (
+    CharacterObjective,
+    distinct_members,
+    global_search,
+    refine_weights,
+)
 from locodrive.calibration.sensitivity import drive_from_data
 
 AFFINE = (
@@ -120,6 +125,13 @@ def test_with_values_sets_each_path_once_and_leaves_the_input_alone():
     assert out == chained
     assert doc == before
     assert out["rotor"] is doc["rotor"]  # untouched tables are shared, not copied
+    assert out["stator"] is not doc["stator"]  # the tables on a changed path are copies ...
+    assert out["stator"]["silent_blocks"][1] is not doc["stator"]["silent_blocks"][1]
+    assert out["stator"]["silent_blocks"][0] is doc["stator"]["silent_blocks"][0]  # ... the rest shared
+    assert out["stator"]["inertia"] is doc["stator"]["inertia"]
+    every = with_values(doc, {"stator.silent_blocks[*].stiffness[1]": 1e8})
+    assert all(a is not b for a, b in zip(every["stator"]["silent_blocks"], doc["stator"]["silent_blocks"]))
+    assert doc == before
     assert get_value(out, "stator.silent_blocks[1].position[0]") == pytest.approx(0.3, rel=1e-12)
 
 
@@ -227,3 +239,65 @@ def test_start_populations_follow_their_distributions():
     np.testing.assert_allclose(_population(u, lo, hi, sigma, "uniform")[:, 0], [-0.7, 0.5, 1.7])
     ref = truncnorm.ppf(u[:, 0], lo / sigma, hi / sigma, scale=sigma)
     np.testing.assert_allclose(_population(u, lo, hi, sigma, "prior")[:, 0], ref, rtol=1e-9)
+
+
+def test_residuals_square_to_the_objective(synthetic):
+    """J(x) = sum r(x)^2 at the target's character weight; the weight scales the character rows only."""
+    doc, target = synthetic
+    objective = CharacterObjective(fast_model(doc, tuple(p.path for p in target.parameters)), target)
+    x = np.array([0.3, -0.2, 0.1])
+    r = objective.residuals(x)
+    assert r @ r == pytest.approx(objective(x), rel=1e-12)
+    rows = len(target.modes)
+    plain = objective.residuals(x, 0.0)
+    np.testing.assert_array_equal(plain[:rows], r[:rows])
+    assert not np.any(plain[rows : 2 * rows])
+    np.testing.assert_allclose(
+        objective.residuals(x, 4 * target.character_weight)[rows : 2 * rows], 2 * r[rows : 2 * rows]
+    )
+
+
+def test_refine_weights_step_down_to_the_local_weight():
+    doc = builtin_document()
+    target = target_from_toml(
+        target_text(synthetic_modes(doc, [1]) + [parameter_block("disc_clutch.stiffness", 1e4, 1e7)], 0.0)
+        .replace("[target]", "[target]\ncharacter_weight = 0.3\nlocal_character_weight = 3e-4"),
+        doc,
+    )
+    assert target.local_character_weight == 3e-4
+    weights = refine_weights(target)
+    np.testing.assert_allclose(weights, [0.03, 0.003, 3e-4], rtol=1e-12)
+    block = parameter_block("disc_clutch.stiffness", 1e4, 1e7)
+    plain = refine_weights(target_from_toml(target_text([*synthetic_modes(doc, [1]), block], 0.0), doc))
+    assert plain[-1] == 0.0 and len(plain) == 3
+
+
+def test_distinct_members_skip_near_copies_of_better_ones():
+    population = np.array([[0.0, 0.0], [0.01, 0.0], [1.0, 1.0], [0.5, 0.5], [0.02, 0.01]])
+    energies = np.array([1.0, 0.5, 3.0, 2.0, 0.1])
+    lo, hi = np.zeros(2), np.ones(2)
+    assert distinct_members(population, energies, lo, hi, 3) == [4, 3, 2]
+    assert distinct_members(population, energies, lo, hi, 1) == [4]
+
+
+def test_refinement_recovers_the_truth_better_and_is_independent_of_workers(synthetic):
+    """Refined members of a short search end nearer the target frequencies, alike in one or two processes."""
+    doc, target = synthetic
+    objective = CharacterObjective(fast_model(doc, tuple(p.path for p in target.parameters)), target)
+    plain = global_search(objective, seed=3, generations=GENERATIONS, population=POPULATION)
+    refined = [
+        global_search(
+            objective, seed=3, generations=GENERATIONS, population=POPULATION, refine=2, workers=w
+        )
+        for w in (1, 2)
+    ]
+    assert refined[0].refined == 2
+    assert refined[0].refine_evaluations > 0
+    np.testing.assert_array_equal(refined[0].x, refined[1].x)
+    f_target = np.array([t.frequency_hz for t in target.modes])
+    elastic = f_target > 0
+
+    def miss(result):
+        return np.abs(np.log(result.frequencies_hz[elastic] / f_target[elastic])).max()
+
+    assert miss(refined[0]) < 1e-4 < miss(plain)

@@ -32,7 +32,13 @@ import scipy.linalg as sla
 from ..analysis.eigen import ConservativeModes, rigid_motions
 from ..component import Array, Component
 from ..dofs import DofSet
-from ..drive.build import DriveLayout, mesh_component, rotor_components, stator_components
+from ..drive.build import (
+    DriveLayout,
+    mesh_component,
+    rotor_components,
+    rotor_elements,
+    stator_components,
+)
 from ..drive.model import DriveModel
 from ..drive.system import DriveSystem, apply_damping
 from ..errors import ModelError
@@ -80,11 +86,13 @@ class ParameterPart:
 #: Builders of component families that can be rebuilt without the rest of the drive:
 #: ``builder(model, layout, flank)`` returns the family's components (the gear mesh, whose matrices
 #: depend on the helix angle through the tooth normal and the pitch radii; the stator body and its
-#: silent blocks, whose matrices depend on the block positions; the rotor's elements, discs and cage,
-#: whose matrices depend on the node positions).
+#: silent blocks, whose matrices depend on the block positions; the rotor's shaft elements alone, and
+#: its elements, discs and cage, whose matrices depend on the node positions).  A component belongs to
+#: the first family that builds it, so a changed shaft element is rebuilt without the discs and cage.
 COMPONENT_FAMILIES: tuple[Callable[[DriveModel, DriveLayout, int], list[Component]], ...] = (
     lambda model, layout, flank: [mesh_component(model, layout, flank)],
     lambda model, layout, flank: stator_components(model, layout),
+    lambda model, layout, flank: rotor_elements(model, layout),
     lambda model, layout, flank: rotor_components(model, layout),
 )
 

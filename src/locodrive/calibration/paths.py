@@ -134,15 +134,43 @@ def with_value(data: dict, path: str, si: float) -> dict:
 def with_values(data: dict, values: Mapping[str, float]) -> dict:
     """A copy of ``data`` with each path of ``values`` set as :func:`with_value` sets one.
 
-    Only the top-level tables that the paths address are copied (deeply); the others are shared with
-    ``data``, which is never modified.
+    Only the tables and arrays on the paths to the changed values are copied (and each changed entry
+    deeply); everything else is shared with ``data``, which is never modified.
     """
     out = dict(data)
-    for key in {_top_level(path) for path in values} & data.keys():
-        out[key] = copy.deepcopy(data[key])
+    for path in values:
+        _copy_along(out, path)
     for path, si in values.items():
         _set_value(out, get_value(data, path), path, si)
     return out
+
+
+def _copy_along(out: dict, path: str) -> None:
+    """Replace, in ``out``, the containers on ``path`` by copies (the addressed entry deeply)."""
+    tokens = _tokens(path)
+    last_name = max(i for i, t in enumerate(tokens) if isinstance(t, str))
+    nodes: list[Any] = [out]
+    for token in tokens[:last_name]:
+        nxt = []
+        for node in nodes:
+            if isinstance(token, str):
+                if not isinstance(node, dict) or token not in node:
+                    return  # locate() reports the error
+                child = node[token]
+                node[token] = dict(child) if isinstance(child, dict) else list(child)
+                nxt.append(node[token])
+            else:
+                if not isinstance(node, list):
+                    return
+                picks = range(len(node)) if token == _ALL else [token] if token < len(node) else []
+                for i in picks:
+                    node[i] = dict(node[i]) if isinstance(node[i], dict) else node[i]
+                    nxt.append(node[i])
+        nodes = nxt
+    key = str(tokens[last_name])
+    for node in nodes:
+        if isinstance(node, dict) and key in node:
+            node[key] = copy.deepcopy(node[key])
 
 
 def _top_level(path: str) -> str:

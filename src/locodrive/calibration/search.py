@@ -55,6 +55,9 @@ class SearchResult:
     generations: int
     seed: int
     stalled: bool = False
+    refined: int = 0
+    refine_objective: float | None = None
+    refine_evaluations: int = 0
 
 
 class CharacterObjective:
@@ -83,8 +86,8 @@ class CharacterObjective:
         scores = score_matrix(m.mass, m.stiffness, m.groups, self.masks, phi, self.target.modes)
         return f, phi, scores
 
-    def terms(self, x: Array) -> tuple[float, Array, Array, np.ndarray]:
-        """J(x), the paired frequencies, the paired scores and the pairing."""
+    def _parts(self, x: Array, character_weight: float) -> tuple[Array, Array, Array, np.ndarray]:
+        """Residual vector r (sum r^2 = J), the paired frequencies, scores and the pairing."""
         f, _, scores = self.modes(x)
         paired = assign(scores, f, self.target.modes)
         fp = f[paired]
@@ -92,13 +95,30 @@ class CharacterObjective:
         elastic = self.f_target > 0
         log_error = np.zeros_like(fp)
         log_error[elastic] = np.log(np.maximum(fp[elastic], 1e-9) / self.f_target[elastic])
-        value = np.sum(self.weights**2 * (log_error**2 + self.target.character_weight * (1.0 - sp) ** 2))
+        extra = np.zeros(self.count)
         if self.target.lowest:  # the rows are the lowest modes: no other mode may lie among them
             top = self.f_target.max()
-            extra = np.setdiff1d(np.flatnonzero((f > 0) & (f < top)), paired)
-            value += np.sum(np.log(top / f[extra]) ** 2)
-        value += self.target.regularization * np.sum((np.asarray(x) / self.sigma) ** 2)
-        return float(value), fp, sp, paired
+            unpaired = np.setdiff1d(np.flatnonzero((f > 0) & (f < top)), paired)
+            extra[unpaired] = np.log(top / f[unpaired])
+        r = np.concatenate(
+            [
+                self.weights * log_error,
+                self.weights * np.sqrt(character_weight) * (1.0 - sp),
+                extra,
+                np.sqrt(self.target.regularization) * np.asarray(x) / self.sigma,
+            ]
+        )
+        return r, fp, sp, paired
+
+    def residuals(self, x: Array, character_weight: float | None = None) -> Array:
+        """Residuals r(x) with ``sum r^2 = J(x)`` at ``character_weight`` (default: the target's)."""
+        weight = self.target.character_weight if character_weight is None else character_weight
+        return self._parts(x, weight)[0]
+
+    def terms(self, x: Array) -> tuple[float, Array, Array, np.ndarray]:
+        """J(x), the paired frequencies, the paired scores and the pairing."""
+        r, fp, sp, paired = self._parts(x, self.target.character_weight)
+        return float(r @ r), fp, sp, paired
 
     def __call__(self, x: Array) -> float:
         return self.terms(x)[0]
@@ -128,6 +148,11 @@ def _evaluate_installed(x: Array) -> float:
     return _INSTALLED(x)
 
 
+def _refine_installed(task: tuple[Array, tuple[float, ...], int]) -> tuple[Array, float, int]:
+    assert _INSTALLED is not None
+    return refine_point(_INSTALLED, *task)
+
+
 class _InstalledObjective:
     """The installed objective of a worker process (sent once per worker, not once per task)."""
 
@@ -136,6 +161,9 @@ class _InstalledObjective:
 
     def map(self, func, iterable):
         return self.pool.map(_evaluate_installed, list(iterable))
+
+    def refine(self, tasks):
+        return self.pool.imap(_refine_installed, list(tasks), chunksize=1)
 
     def close(self) -> None:
         self.pool.close()
@@ -199,6 +227,75 @@ class _Progress:
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
+            self.bar = None
+
+
+#: Relative finite-difference step in ``x = ln(p / prior)`` of the refinement's Jacobian.
+REFINE_STEP = 1e-4
+#: Members of the final population closer than this (RMS of the coordinates scaled to the bounds' box)
+#: to a better chosen member are not refined again.
+DISTINCT = 0.05
+
+
+def refine_weights(target: CalibrationTarget, steps: int = 3) -> tuple[float, ...]:
+    """Character weights of the refinement: from the search's weight down to the local fit's.
+
+    ``steps`` values geometrically spaced from ``character_weight`` (excluded) to
+    ``local_character_weight`` (included); with a local weight of 0, one and two decades below the
+    search's weight and then 0.
+    """
+    c, c_local = target.character_weight, target.local_character_weight
+    if c <= 0:
+        return (c_local,)
+    if c_local > 0:
+        return tuple(float(w) for w in np.geomspace(c, c_local, steps + 1)[1:])
+    return (*(c * 10.0**-k for k in range(1, steps)), 0.0)
+
+
+def refine_point(
+    objective: CharacterObjective, x: Array, weights: tuple[float, ...], max_evaluations: int
+) -> tuple[Array, float, int]:
+    """Character-aware least squares from ``x``, one run per character weight in turn.
+
+    Each run minimizes ``sum r^2`` of :meth:`CharacterObjective.residuals` at its weight (trust-region
+    reflective inside the bounds, forward-difference Jacobian of the fast evaluations) from the end of
+    the previous one.  Returns the end point, its ``sum r^2`` at the last weight and the number of
+    evaluations.
+    """
+    from scipy.optimize import least_squares  # slow to import: only where used
+
+    lo, hi = np.array([p.log_bounds for p in objective.target.parameters]).T
+    margin = 1e-9 * (hi - lo)
+    point = np.clip(np.asarray(x, dtype=float), lo + margin, hi - margin)
+    evaluations = 0
+    for weight in weights:
+        fit = least_squares(
+            objective.residuals,
+            point,
+            args=(weight,),
+            bounds=(lo, hi),
+            method="trf",
+            diff_step=REFINE_STEP,
+            x_scale=1.0,
+            max_nfev=max_evaluations,
+        )
+        point = np.clip(fit.x, lo + margin, hi - margin)
+        evaluations += int(fit.nfev) * (len(point) + 1)
+    r = objective.residuals(point, weights[-1])
+    return point, float(r @ r), evaluations
+
+
+def distinct_members(population: Array, energies: Array, lo: Array, hi: Array, count: int) -> list[int]:
+    """Indices of up to ``count`` best members of ``population`` (P, n), pairwise at least ``DISTINCT``
+    apart (RMS of the coordinates scaled to the box [lo, hi])."""
+    chosen: list[int] = []
+    scaled = (np.asarray(population) - lo) / (hi - lo)
+    for i in np.argsort(energies, kind="stable"):
+        if len(chosen) == count:
+            break
+        if all(np.sqrt(np.mean((scaled[i] - scaled[j]) ** 2)) >= DISTINCT for j in chosen):
+            chosen.append(int(i))
+    return chosen
 
 
 def global_search(
@@ -211,6 +308,8 @@ def global_search(
     start: Array | None = None,
     stall: int = 0,
     start_population: str = "uniform",
+    refine: int = 0,
+    refine_evaluations: int = 40,
 ) -> SearchResult:
     """Differential evolution of ``objective`` over the bounds in ``ln(p / prior)``.
 
@@ -236,6 +335,13 @@ def global_search(
         Distribution of the Latin hypercube initial population: uniform over the bounds (default), or
         the priors' (ln p normal about the prior with the parameter's sigma, truncated to the bounds:
         denser where the prior knowledge puts the values, and less diverse).
+    refine : int
+        Refine this many best distinct members of the final population (:func:`distinct_members`) by
+        character-aware least squares (:func:`refine_point`, weights :func:`refine_weights`) and return
+        the refined point of least objective at the last weight (0: the best member as it is).  The
+        refinements are independent, so the worker processes share them with the same result.
+    refine_evaluations : int
+        Limit of each refinement run's iterations (each costs about P + 1 evaluations).
     """
     if start_population not in START_POPULATIONS:
         raise ModelError(
@@ -276,15 +382,30 @@ def global_search(
             workers=1 if pool is None else pool.map,
             callback=bar,
         )
+        best, refined_value, refined_evaluations, chosen = np.asarray(result.x), None, 0, []
+        if refine > 0:
+            bar.close()
+            chosen = distinct_members(result.population, result.population_energies, lo, hi, refine)
+            weights = refine_weights(target)
+            tasks = [(result.population[i], weights, refine_evaluations) for i in chosen]
+            runs = pool.refine(tasks) if pool is not None else (refine_point(objective, *t) for t in tasks)
+            if progress:
+                from tqdm import tqdm
+
+                runs = tqdm(runs, total=len(tasks), desc="refinement", unit="start", file=sys.stderr)
+            ends = list(runs)
+            k = min(range(len(ends)), key=lambda k: ends[k][1])
+            best, refined_value = ends[k][0], ends[k][1]
+            refined_evaluations = sum(e[2] for e in ends)
     finally:
         threads.restore_original_limits()
         bar.close()
         if pool is not None:
             pool.close()
             pool.join()
-    value, fp, sp, paired = objective.terms(result.x)
+    value, fp, sp, paired = objective.terms(best)
     return SearchResult(
-        x=np.asarray(result.x),
+        x=best,
         objective=value,
         frequencies_hz=fp,
         scores=sp,
@@ -293,4 +414,7 @@ def global_search(
         generations=bar.generations,
         seed=seed,
         stalled=bar.stalled,
+        refined=len(chosen),
+        refine_objective=refined_value,
+        refine_evaluations=refined_evaluations,
     )

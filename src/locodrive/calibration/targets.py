@@ -6,6 +6,7 @@ Format (TOML)::
     name = "Paper Tab. 3, conservative model (17)"
     regularization = 1.0            # weight of the priors relative to the frequency residuals
     character_weight = 0.02         # global search: weight of a row's character mismatch (optional)
+    local_character_weight = 0.0    # the same weight in the refinement and the local fit (optional)
     damping = "structural"          # damping of the damped targets: "structural" (the model's) or "paper"
     lowest = false                  # true: the rows are the model's lowest modes (no other mode among them)
 
@@ -103,6 +104,7 @@ class CalibrationTarget:
     character_weight: float = 0.02
     damping: str = "structural"
     lowest: bool = False
+    local_character_weight: float = 0.0
 
 
 def _any_si(value: object, unit: str | None, path: str, dimension: str | None = None) -> float:
@@ -244,6 +246,9 @@ def target_from_toml(text: str, model_data: dict, origin: str = "target file") -
     name = head.string("name")
     regularization = head.quantity("regularization", "dimensionless", default=1.0, minimum=0.0)
     character_weight = head.quantity("character_weight", "dimensionless", default=0.02, minimum=0.0)
+    local_character_weight = head.quantity(
+        "local_character_weight", "dimensionless", default=0.0, minimum=0.0
+    )
     damping = head.string("damping", choices=("structural", "paper"), default="structural")
     lowest, _ = head.raw("lowest", False)
     if not isinstance(lowest, bool):
@@ -282,4 +287,5 @@ def target_from_toml(text: str, model_data: dict, origin: str = "target file") -
         character_weight=character_weight,
         damping=damping,
         lowest=lowest,
+        local_character_weight=local_character_weight,
     )

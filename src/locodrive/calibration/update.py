@@ -47,6 +47,8 @@ from .targets import CalibrationTarget
 TRACKED_MODES = 40
 #: A row whose paired mode has a description score below this is reported as a weak character match.
 WEAK_MATCH = 0.5
+#: Forward-difference step in ``x = ln(p / prior)`` of the character rows' Jacobian.
+CHARACTER_STEP = 1e-4
 
 
 @dataclass(frozen=True, slots=True)
@@ -167,6 +169,59 @@ class _Problem:
         self.evaluations += 1
         return self.cached
 
+    @property
+    def character_weight(self) -> float:
+        return self.target.local_character_weight
+
+    def _system(self, matrices) -> LinearSystem:
+        return LinearSystem(
+            mass=matrices.mass,
+            stiffness=matrices.stiffness,
+            damping=matrices.velocity,
+            gyroscopic=np.zeros_like(matrices.velocity),
+            spin_speed=0.0,
+            dofs=self.fast.dofs,
+            components=(),
+        )
+
+    def scores(self, x: Array, reference: Array | None = None) -> Array:
+        """Description scores (T,) of the modes paired with the rows at x.
+
+        ``reference`` (n, T): pair by shape with these shapes (the Jacobian's differences) instead of
+        evaluating x (which pairs and tracks the shapes).
+        """
+        if reference is None:
+            self.evaluate(x)
+            reference = self.shapes
+        matrices = self.fast.matrices(self.values(x))
+        modes = lowest_modes(matrices.mass, matrices.stiffness, self.fast.free, self.count)
+        paired, _ = pair_by_shape(self._system(matrices), modes, reference, self.target.modes)
+        scores = score_matrix(
+            matrices.mass, matrices.stiffness, matrices.groups, self.masks, modes.shapes, self.target.modes
+        )
+        return scores[np.arange(len(paired)), paired]
+
+    def character_rows(self, x: Array) -> Array:
+        """``w_i sqrt(c) (1 - s_i)`` of each row at x (c: the target's local character weight)."""
+        if self.character_weight <= 0:
+            return np.zeros(0)
+        w = np.array([t.weight for t in self.target.modes])
+        return w * np.sqrt(self.character_weight) * (1.0 - self.scores(x))
+
+    def character_jacobian(self, x: Array) -> Array:
+        """Forward differences (T, P) of :meth:`character_rows`, the rows paired by shape at x."""
+        if self.character_weight <= 0:
+            return np.zeros((0, len(x)))
+        base = self.character_rows(x)
+        reference = self.shapes
+        w = np.array([t.weight for t in self.target.modes]) * np.sqrt(self.character_weight)
+        out = np.empty((len(base), len(x)))
+        for k in range(len(x)):
+            step = np.array(x, dtype=float)
+            step[k] += CHARACTER_STEP
+            out[:, k] = (w * (1.0 - self.scores(step, reference)) - base) / CHARACTER_STEP
+        return out
+
     def basis(self, x: Array) -> ConservativeModes:
         """All conservative modes at x (the basis of the damped eigen-solution)."""
         if self.basis_cache is None or not np.array_equal(x, self.basis_cache[0]):
@@ -185,7 +240,7 @@ class _Problem:
                 lam = _damped_root(system, self.basis(x), modes.shapes[:, j]) / (2 * np.pi)
                 d = t.weight * (lam - t.damped_hz) / max(abs(t.damped_hz), 1e-9)
                 out += [d.real, d.imag]
-        return np.concatenate([np.array(out), self.prior_rows(x)])
+        return np.concatenate([np.array(out), self.character_rows(x), self.prior_rows(x)])
 
     def prior_rows(self, x: Array) -> Array:
         sigma = np.array([p.sigma for p in self.target.parameters])
@@ -222,7 +277,9 @@ class _Problem:
                 rows += [d.real, d.imag]
         sigma = np.array([p.sigma for p in self.target.parameters])
         prior = np.diag(np.sqrt(self.target.regularization) / sigma)
-        return np.vstack([np.array(rows).reshape(-1, len(values)), prior])
+        character = self.character_jacobian(x)
+        self.evaluate(x)  # the differences leave the tracked shapes of x
+        return np.vstack([np.array(rows).reshape(-1, len(values)), character, prior])
 
 
 def _damped_root(system: LinearSystem, basis: ConservativeModes, shape: Array) -> complex:
@@ -263,6 +320,8 @@ def calibrate(
     progress: bool = False,
     stall: int = 0,
     start_population: str = "uniform",
+    refine: int = 0,
+    refine_evaluations: int = 40,
 ) -> CalibrationResult:
     """Fit the target's parameters of the model document ``data`` (never modified).
 
@@ -280,8 +339,13 @@ def calibrate(
     start : {"priors", "model"}
         Start of the local fit (and a member of the global search's initial population): the target's
         priors (x = 0) or the model document's own values.
-    seed, generations, population, workers, progress, stall, start_population
+    seed, generations, population, workers, progress, stall, start_population, refine, refine_evaluations
         Of the global search (:func:`.search.global_search`).
+
+    With a ``local_character_weight`` in the target, the local fit adds a residual
+    ``w_i sqrt(c) (1 - s_i)`` per row (``s_i``: the description score of the mode tracked for row i;
+    its Jacobian by forward differences of the fast evaluations), so that it keeps the characters the
+    search found while it meets the frequencies and damped roots.
     """
     if search not in ("local", "global"):
         raise ModelError("search", search, "'local' or 'global'")
@@ -309,6 +373,8 @@ def calibrate(
             start=x_start,
             stall=stall,
             start_population=start_population,
+            refine=refine,
+            refine_evaluations=refine_evaluations,
         )
         problem.shapes = None  # pair the polish's start by description again
         x_start = found.x
@@ -329,7 +395,7 @@ def calibrate(
     doc = problem.document(fit.x)
     _, modes, paired = problem.evaluate(fit.x)
     jac = problem.jacobian(fit.x)
-    data_rows = jac.shape[0] - len(target.parameters)
+    data_rows = jac.shape[0] - len(target.parameters) - len(problem.character_rows(fit.x))
     information = _identifiability(jac, target, data_rows)
     drive = drive_from_data(doc, target.damping)
     conservative = drive.conservative()

@@ -26,6 +26,7 @@ from .common import add_model_options, file_header
 BUILTIN_TARGET = "tab3"
 #: Generations without a 0.1 % fall of the best objective after which the global search stops.
 DEFAULT_STALL = 20
+DEFAULT_REFINE = 4
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -65,6 +66,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="N",
         help="stop the global search when its best objective has fallen by less than 0.1 %% over N "
         f"generations (default {DEFAULT_STALL}; 0: run all generations)",
+    )
+    p.add_argument(
+        "--refine",
+        type=int,
+        default=DEFAULT_REFINE,
+        metavar="N",
+        help="refine the N best distinct members of the global search's final population by "
+        f"character-aware least squares and keep the best (default {DEFAULT_REFINE}; 0: none)",
     )
     p.add_argument(
         "--workers",
@@ -117,6 +126,11 @@ def _report(result: CalibrationResult) -> str:
             f"{' (stopped: the best objective stalled)' if found.stalled else ''}, "
             f"{found.evaluations} evaluations, objective {found.objective:.4g}"
         )
+        if found.refined:
+            lines.append(
+                f"refinement: {found.refined} members of the population, {found.refine_evaluations} "
+                f"evaluations, best objective {found.refine_objective:.4g} at the local character weight"
+            )
     lines += [f"local fit: {result.message} ({result.evaluations} evaluations)", ""]
     lines.append(
         f"{'target mode':<62} {'f* [Hz]':>8} {'start':>8} {'fitted':>8} {'res. %':>7}  model mode / match"
@@ -202,6 +216,9 @@ def _json(result: CalibrationResult, output: str) -> str:
                 "stalled": result.search.stalled,
                 "evaluations": result.search.evaluations,
                 "objective": result.search.objective,
+                "refined": result.search.refined,
+                "refine_evaluations": result.search.refine_evaluations,
+                "refine_objective": result.search.refine_objective,
             },
             "parameters": [
                 {
@@ -243,8 +260,9 @@ def run_calibrate(args: argparse.Namespace) -> str:
     for name in ("generations", "workers"):
         if getattr(args, name) < 1:
             raise ModelError(f"--{name}", getattr(args, name), "a whole number >= 1")
-    if args.stall < 0:
-        raise ModelError("--stall", args.stall, "a whole number >= 0")
+    for name in ("stall", "refine"):
+        if getattr(args, name) < 0:
+            raise ModelError(f"--{name}", getattr(args, name), "a whole number >= 0")
     progress = sys.stderr.isatty() if args.progress is None else args.progress
     result = calibrate(
         data,
@@ -257,6 +275,7 @@ def run_calibrate(args: argparse.Namespace) -> str:
         workers=args.workers,
         progress=progress,
         stall=args.stall,
+        refine=args.refine if args.search == "global" else 0,
     )
     with atomic_write(output, "w", field="--output") as handle:
         handle.write(updated_model_text(text, data, result))

@@ -163,6 +163,21 @@ def _cage(model: DriveModel, layout: DriveLayout, ring: Ring, ring_node: int) ->
 
 def rotor_components(model: DriveModel, layout: DriveLayout) -> list[Component]:
     """Shaft elements, discs, rings and copper bars: ``M_RM, K_RM, G_RM`` (paper sec. 2.1)."""
+    rotor, out = model.rotor, rotor_elements(model, layout)
+    bodies = list(rotor.discs) + [
+        (ring, rotor.shaft_nodes + i) for i, ring in enumerate(rotor.rings, start=1)
+    ]
+    for body in bodies:
+        disc, node = (body, body.node) if not isinstance(body, tuple) else body
+        m, g = disc_matrices(disc.mass, disc.polar_inertia, disc.diametral_inertia)
+        out.append(Component(disc.name, "rotor bodies", layout.node(node), mass=m, gyroscopic=g))
+    for i, ring in enumerate(rotor.rings, start=1):
+        out.append(_cage(model, layout, ring, rotor.shaft_nodes + i))
+    return out
+
+
+def rotor_elements(model: DriveModel, layout: DriveLayout) -> list[Component]:
+    """The rotor's Timoshenko shaft elements alone (part of :func:`rotor_components`)."""
     rotor, out = model.rotor, []
     for e, seg in enumerate(rotor.segments, start=1):
         section = circular_section(
@@ -175,15 +190,6 @@ def rotor_components(model: DriveModel, layout: DriveLayout) -> list[Component]:
         m, k, g = beam_matrices(rotor.node_x[e] - rotor.node_x[e - 1], section)
         dofs = layout.node(e) + layout.node(e + 1)
         out.append(Component(f"rotor element {e}", "rotor shaft", dofs, mass=m, stiffness=k, gyroscopic=g))
-    bodies = list(rotor.discs) + [
-        (ring, rotor.shaft_nodes + i) for i, ring in enumerate(rotor.rings, start=1)
-    ]
-    for body in bodies:
-        disc, node = (body, body.node) if not isinstance(body, tuple) else body
-        m, g = disc_matrices(disc.mass, disc.polar_inertia, disc.diametral_inertia)
-        out.append(Component(disc.name, "rotor bodies", layout.node(node), mass=m, gyroscopic=g))
-    for i, ring in enumerate(rotor.rings, start=1):
-        out.append(_cage(model, layout, ring, rotor.shaft_nodes + i))
     return out
 
 
