@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint clean browser
+.PHONY: run test lint clean browser check-tab3
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,10 @@ browser:
 test: $(STAMP) browser
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/python -m pytest -q
+
+# The built-in model must be exactly the output of the default Tab. 3 calibration (2-3 min on two cores).
+check-tab3: $(STAMP)
+	$(BIN)/python benchmarks/tab3_reproduce.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

@@ -130,7 +130,8 @@ def test_with_values_sets_each_path_once_and_leaves_the_input_alone():
     assert out["stator"]["silent_blocks"][0] is doc["stator"]["silent_blocks"][0]  # ... the rest shared
     assert out["stator"]["inertia"] is doc["stator"]["inertia"]
     every = with_values(doc, {"stator.silent_blocks[*].stiffness[1]": 1e8})
-    assert all(a is not b for a, b in zip(every["stator"]["silent_blocks"], doc["stator"]["silent_blocks"]))
+    blocks = zip(every["stator"]["silent_blocks"], doc["stator"]["silent_blocks"], strict=True)
+    assert all(a is not b for a, b in blocks)
     assert doc == before
     assert get_value(out, "stator.silent_blocks[1].position[0]") == pytest.approx(0.3, rel=1e-12)
 
@@ -259,17 +260,17 @@ def test_residuals_square_to_the_objective(synthetic):
 
 def test_refine_weights_step_down_to_the_local_weight():
     doc = builtin_document()
+    block = parameter_block("disc_clutch.stiffness", 1e4, 1e7)
+    text = target_text([*synthetic_modes(doc, [1]), block], 0.0)
     target = target_from_toml(
-        target_text(synthetic_modes(doc, [1]) + [parameter_block("disc_clutch.stiffness", 1e4, 1e7)], 0.0)
-        .replace("[target]", "[target]\ncharacter_weight = 0.3\nlocal_character_weight = 3e-4"),
-        doc,
+        text.replace("[target]", "[target]\ncharacter_weight = 0.3\nlocal_character_weight = 3e-4"), doc
     )
     assert target.local_character_weight == 3e-4
     weights = refine_weights(target)
     np.testing.assert_allclose(weights, [0.03, 0.003, 3e-4], rtol=1e-12)
-    block = parameter_block("disc_clutch.stiffness", 1e4, 1e7)
-    plain = refine_weights(target_from_toml(target_text([*synthetic_modes(doc, [1]), block], 0.0), doc))
-    assert plain[-1] == 0.0 and len(plain) == 3
+    plain = refine_weights(target_from_toml(text, doc))
+    assert plain[-1] == 0.0
+    assert len(plain) == 3
 
 
 def test_distinct_members_skip_near_copies_of_better_ones():
@@ -286,9 +287,7 @@ def test_refinement_recovers_the_truth_better_and_is_independent_of_workers(synt
     objective = CharacterObjective(fast_model(doc, tuple(p.path for p in target.parameters)), target)
     plain = global_search(objective, seed=3, generations=GENERATIONS, population=POPULATION)
     refined = [
-        global_search(
-            objective, seed=3, generations=GENERATIONS, population=POPULATION, refine=2, workers=w
-        )
+        global_search(objective, seed=3, generations=GENERATIONS, population=POPULATION, refine=2, workers=w)
         for w in (1, 2)
     ]
     assert refined[0].refined == 2

@@ -109,7 +109,7 @@ def _dominant_mode(system, modes, subsystem: str, motion: str, indices) -> int:
 @pytest.mark.xfail(
     strict=True,
     reason="precondition of the built-in model no longer holds: the Tab. 3 fit (issue 10) puts the stator "
-    "yaw at 97.2 Hz, far above the roll-vertical mode at 55.1 Hz; the swapped-order case needs a new pair "
+    "yaw at 97.1 Hz, far above the stator roll mode at 35.1 Hz; the swapped-order case needs a new pair "
     "of close modes",
 )
 def test_recovers_parameters_when_two_modes_swap_order():

@@ -21,14 +21,8 @@ FREQUENCY_PERCENT = 1.0
 DRIVE_ROOT_HZ = 0.05
 TWIST_ROOT_RELATIVE = 0.03
 
-#: Rows (1-based) whose conservative frequency misses by more than 1 %, with the reason.
-FREQUENCY_MISSES: dict[int, str] = {
-    9: "the rotor's axial mode on bearing B1 (mode 10) lies at 122.8 Hz (+4.7 %): above the gear-torsion "
-    "mode, not below it as in the paper; the gear inertia (18 kg m^2) and the helix angle (8 deg) are at "
-    "their lower bounds (docs/validation.md)",
-    10: "the gear-torsion mode (mode 9, gear 31 %) lies at 115.7 Hz (-6.4 %): with the gear inertia at its "
-    "plausible lower bound of 18 kg m^2 it cannot reach 123.6 Hz above the rotor's axial mode",
-}
+#: Rows (1-based) whose conservative frequency misses by more than 1 %, with the reason (none in this fit).
+FREQUENCY_MISSES: dict[int, str] = {}
 #: Rows whose paired mode lacks the character the paper names, with the figure (none in this fit).
 CHARACTER_MISSES: dict[int, str] = {}
 

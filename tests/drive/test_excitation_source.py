@@ -357,7 +357,7 @@ def test_pitch_radii_from_teeth_and_module(model):
 
 
 def test_radii_given_with_teeth_must_agree():
-    # beta = 8.004 deg: r = z m_n / (2 cos beta) = 122.695 mm and 404.440 mm
+    # beta = 8 deg: r = z m_n / (2 cos beta) = 122.694 mm and 404.436 mm
     agree = model_from_toml(with_mesh_lines('pinion_radius = "122.7 mm"', 'gear_radius = "404.4 mm"'))
     assert agree.mesh.pinion_radius == pytest.approx(0.1227)  # within 0.1 mm: the given radius is used
     assert agree.gear_ratio == 89 / 27  # the speed ratio is the teeth's

@@ -229,12 +229,12 @@ def test_annotated_array_with_unit_is_converted():
 
 
 def test_builtin_units_are_converted(model):
-    assert model.rotor.node_x[-1] == pytest.approx(1.26)  # [.., 1260] mm
+    assert model.rotor.node_x[-1] == pytest.approx(1.234)  # [.., 1234] mm (the calibrated pinion node)
     assert model.wheel_radius == pytest.approx(0.625)
     assert model.mesh.normal_pressure_angle == pytest.approx(math.radians(20))
     assert model.gear_clutch.stiffness == pytest.approx(3e7)  # "3e7" with unit "N m/rad"
-    assert model.gear_inertia == pytest.approx(18.0)  # calibrated (issue 10): at its lower bound
-    assert model.disc_clutch.stiffness == pytest.approx(8.894e4)  # calibrated to the paper's 4.07 Hz
+    assert model.gear_inertia == pytest.approx(21.0)  # calibrated (issue 10): 18-40 kg m^2, prior 30
+    assert model.disc_clutch.stiffness == pytest.approx(8.942e4)  # calibrated to the paper's 4.07 Hz
     assert model.operating_point.speed == pytest.approx(200 / 3.6)
 
 
@@ -382,7 +382,7 @@ def test_wheel_positions_out_of_range(text, positions, index, value):
 @pytest.mark.parametrize(
     ("old", "new", "coordinate"),
     [
-        ("inertias = { value = [2, 0.3, 133.8,", "inertias = { value = [0, 0.3, 133.8,", "wheelset.phi26"),
+        ("inertias = { value = [2, 0.3, 134.1,", "inertias = { value = [0, 0.3, 134.1,", "wheelset.phi26"),
         ("value = [4.3025, 0.605, 0.605", "value = [4.3025, 0.0, 0.605", "hollow_shaft.phi22"),
     ],
 )
@@ -495,8 +495,8 @@ def test_gear_mesh_loaded_flank(text):
 def test_stator_inertia_not_positive_definite_names_the_path(text):
     bad = replace_once(
         text,
-        "[[238, 0, 0], [0, 618.2, 0], [0, 0, 435.4]]",
-        "[[238, 0, 0], [0, -618.2, 0], [0, 0, 435.4]]",
+        "[[266.2, 0, 0], [0, 461.2, 0], [0, 0, 358.6]]",
+        "[[266.2, 0, 0], [0, -461.2, 0], [0, 0, 358.6]]",
     )
     err = load_error(bad)
     assert err.field == "stator.inertia"
@@ -505,8 +505,8 @@ def test_stator_inertia_not_positive_definite_names_the_path(text):
 def test_stator_inertia_not_positive_definite_is_a_model_error(text):
     bad = replace_once(
         text,
-        "[[238, 0, 0], [0, 618.2, 0], [0, 0, 435.4]]",
-        "[[238, 0, 0], [0, -618.2, 0], [0, 0, 435.4]]",
+        "[[266.2, 0, 0], [0, 461.2, 0], [0, 0, 358.6]]",
+        "[[266.2, 0, 0], [0, -461.2, 0], [0, 0, 358.6]]",
     )
     assert "positive definite" in str(load_error(bad))
 
@@ -535,8 +535,8 @@ def test_stator_inertia_not_positive_definite_is_a_model_error(text):
             "63900000.0",
         ),
         (
-            "inertias = { value = [2, 0.3, 133.8,",
-            "inertias = { value = [-2, 0.3, 133.8,",
+            "inertias = { value = [2, 0.3, 134.1,",
+            "inertias = { value = [-2, 0.3, 134.1,",
             "wheelset.inertias[0]",
             "-2",
         ),

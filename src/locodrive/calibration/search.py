@@ -58,6 +58,7 @@ class SearchResult:
     refined: int = 0
     refine_objective: float | None = None
     refine_evaluations: int = 0
+    refine_objectives: tuple[float, ...] = ()
 
 
 class CharacterObjective:
@@ -382,7 +383,7 @@ def global_search(
             workers=1 if pool is None else pool.map,
             callback=bar,
         )
-        best, refined_value, refined_evaluations, chosen = np.asarray(result.x), None, 0, []
+        best, refined_value, refined_evaluations, chosen, ends = np.asarray(result.x), None, 0, [], []
         if refine > 0:
             bar.close()
             chosen = distinct_members(result.population, result.population_energies, lo, hi, refine)
@@ -417,4 +418,5 @@ def global_search(
         refined=len(chosen),
         refine_objective=refined_value,
         refine_evaluations=refined_evaluations,
+        refine_objectives=tuple(float(e[1]) for e in ends),
     )

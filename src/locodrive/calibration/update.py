@@ -205,8 +205,11 @@ class _Problem:
         """``w_i sqrt(c) (1 - s_i)`` of each row at x (c: the target's local character weight)."""
         if self.character_weight <= 0:
             return np.zeros(0)
+        return self._character(self.scores(x))
+
+    def _character(self, scores: Array) -> Array:
         w = np.array([t.weight for t in self.target.modes])
-        return w * np.sqrt(self.character_weight) * (1.0 - self.scores(x))
+        return w * np.sqrt(self.character_weight) * (1.0 - scores)
 
     def character_jacobian(self, x: Array) -> Array:
         """Forward differences (T, P) of :meth:`character_rows`, the rows paired by shape at x."""
@@ -214,12 +217,11 @@ class _Problem:
             return np.zeros((0, len(x)))
         base = self.character_rows(x)
         reference = self.shapes
-        w = np.array([t.weight for t in self.target.modes]) * np.sqrt(self.character_weight)
         out = np.empty((len(base), len(x)))
         for k in range(len(x)):
             step = np.array(x, dtype=float)
             step[k] += CHARACTER_STEP
-            out[:, k] = (w * (1.0 - self.scores(step, reference)) - base) / CHARACTER_STEP
+            out[:, k] = (self._character(self.scores(step, reference)) - base) / CHARACTER_STEP
         return out
 
     def basis(self, x: Array) -> ConservativeModes:

@@ -26,7 +26,7 @@ from .common import add_model_options, file_header
 BUILTIN_TARGET = "tab3"
 #: Generations without a 0.1 % fall of the best objective after which the global search stops.
 DEFAULT_STALL = 20
-DEFAULT_REFINE = 4
+DEFAULT_REFINE = 2
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -57,7 +57,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the global search (default 1)")
     p.add_argument(
-        "--generations", type=int, default=120, metavar="N", help="global search limit (default 120)"
+        "--generations", type=int, default=30, metavar="N", help="global search limit (default 30)"
     )
     p.add_argument(
         "--stall",
@@ -129,7 +129,8 @@ def _report(result: CalibrationResult) -> str:
         if found.refined:
             lines.append(
                 f"refinement: {found.refined} members of the population, {found.refine_evaluations} "
-                f"evaluations, best objective {found.refine_objective:.4g} at the local character weight"
+                f"evaluations, best objective {found.refine_objective:.4g} at the local character weight "
+                f"({', '.join(f'{v:.4g}' for v in found.refine_objectives)})"
             )
     lines += [f"local fit: {result.message} ({result.evaluations} evaluations)", ""]
     lines.append(
@@ -219,6 +220,7 @@ def _json(result: CalibrationResult, output: str) -> str:
                 "refined": result.search.refined,
                 "refine_evaluations": result.search.refine_evaluations,
                 "refine_objective": result.search.refine_objective,
+                "refine_objectives": list(result.search.refine_objectives),
             },
             "parameters": [
                 {
