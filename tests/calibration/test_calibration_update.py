@@ -176,3 +176,43 @@ def test_star_parameter_over_differing_entries_starts_from_the_input_model():
         return  # rejecting a [*] over differing values is an acceptable fix too
     result = calibrate(doc, target, max_evaluations=2)
     assert result.modes[0].initial_hz == pytest.approx(modes.frequencies_hz[yaw], rel=1e-9)
+
+
+def test_local_character_rows_and_their_jacobian():
+    """``local_character_weight`` c: one row w sqrt(c) (1 - s) per target between the data and the priors,
+    with a forward-difference Jacobian that agrees with central differences of the same rows."""
+    from locodrive.calibration.update import CHARACTER_STEP, _Problem
+
+    doc = builtin_document()
+    factors = {"stator.silent_blocks[*].stiffness[1]": 1.3, "disc_clutch.stiffness": 1.2}
+    truth = perturbed(doc, factors)
+    blocks = synthetic_modes(truth, range(1, 7))
+    for path in factors:
+        value = get_value(doc, path)
+        blocks.append(parameter_block(path, value / 2, value * 2))
+    text = target_text(blocks, regularization=1e-4)
+    plain = target_from_toml(text, doc)
+    weighted = target_from_toml(text.replace("[target]", "[target]\nlocal_character_weight = 0.01"), doc)
+    assert weighted.local_character_weight == 0.01
+    x = np.array([0.1, -0.05])
+    a, b = _Problem(doc, plain), _Problem(doc, weighted)
+    ra, rb = a.residuals(x), b.residuals(x)
+    rows = len(weighted.modes)
+    assert len(rb) == len(ra) + rows
+    np.testing.assert_array_equal(rb[: len(ra) - 2], ra[: len(ra) - 2])  # the data rows
+    np.testing.assert_array_equal(rb[-2:], ra[-2:])  # the prior rows
+    character = rb[len(ra) - 2 : len(ra) - 2 + rows]
+    np.testing.assert_allclose(character, np.sqrt(0.01) * (1.0 - b.scores(x)), rtol=1e-12)
+    assert np.all((character >= 0) & (character <= 0.1))
+    jac = b.jacobian(x)
+    assert jac.shape == (len(rb), 2)
+    reference = b.shapes
+    for k in range(2):
+        h = np.zeros(2)
+        h[k] = 10 * CHARACTER_STEP
+        central = (b._character(b.scores(x + h, reference)) - b._character(b.scores(x - h, reference))) / (
+            2 * h[k]
+        )
+        np.testing.assert_allclose(
+            jac[len(ra) - 2 : len(ra) - 2 + rows, k], central, atol=2e-3 * np.abs(central).max() + 1e-9
+        )

@@ -159,9 +159,9 @@ def test_values_refused_instead_of_replaced_or_overflowing(argv, field):
 @pytest.mark.parametrize(
     ("old", "new", "field"),
     [
-        ('value = 2366000000, unit = "N/m"', 'value = 1e300, unit = "N/m"', "gear_mesh.stiffness"),
+        ('value = 2561000000, unit = "N/m"', 'value = 1e300, unit = "N/m"', "gear_mesh.stiffness"),
         (
-            'polar_inertia = { value = 18, unit = "kg m^2"',
+            'polar_inertia = { value = 21, unit = "kg m^2"',
             'polar_inertia = { value = 1e-300, unit = "kg m^2"',
             "gear.polar_inertia",
         ),

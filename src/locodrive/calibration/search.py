@@ -15,8 +15,15 @@ modes on ``(1 - s) + FREQUENCY_WEIGHT |ln f / f*|``.  When the target's rows are
 (``lowest = true``, as Tab. 3's "first 10 natural frequencies"), every unpaired mode below the highest
 target frequency f_top adds ``ln(f_top / f_j)^2``.  Each evaluation is one exact re-assembly
 (:mod:`.fast`) and one symmetric eigen-solution of the lowest modes.  The damped targets are left to the
-local fit.  ``scipy.optimize.differential_evolution`` with a fixed seed makes the search reproducible;
-its result starts the local trust-region fit of :mod:`.update` (analytic sensitivities).
+local fit.  ``scipy.optimize.differential_evolution`` with a fixed seed makes the search reproducible.
+
+Differential evolution in some thirty dimensions finds the region where every row has its character
+long before it converges.  ``refine > 0`` therefore takes the best members of its final population that
+lie apart (:func:`distinct_members`) and refines each by trust-region least squares on the residuals
+``r`` with ``sum r^2 = J`` (:meth:`CharacterObjective.residuals`, forward-difference Jacobian of the fast
+evaluations), stepping the character weight down to the target's ``local_character_weight``
+(:func:`refine_weights`); the refined point of least objective at the last weight is the search's
+result.  It starts the local trust-region fit of :mod:`.update` (analytic sensitivities).
 
 Used by :func:`locodrive.calibration.update.calibrate` (``search="global"``) and ``locodrive calibrate``.
 """

@@ -7,6 +7,8 @@ iterate inside the bounds):
 - frequency: ``w_i (f_i(p) - f_i*) / f_i*`` for each target with f* > 0 (a 0 Hz target is checked,
   not fitted: the rigid-body mode has no parameter);
 - damped root (optional): ``w_i (lambda_i(p) / 2 pi - lambda_i*) / |lambda_i*|``, real and imaginary parts;
+- character (when the target has a ``local_character_weight`` c > 0): ``w_i sqrt(c) (1 - s_i)`` with
+  ``s_i`` the description score of the mode tracked for row i (Jacobian by forward differences);
 - priors: ``sqrt(regularization) x_j / sigma_j``.
 
 The Jacobian uses the analytic eigenvalue sensitivities of :mod:`.sensitivity`.  Modes are paired with
