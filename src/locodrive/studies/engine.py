@@ -54,7 +54,7 @@ from ..workers import exit_with_parent
 from .conditions import operating_model
 from .lowrank import MIN_LINE, evaluate_line
 from .paths import with_values
-from .reduced import LIMIT_HZ, ReducedDrive, ReducedPoint, evaluate, reduced_drive
+from .reduced import LIMIT_HZ, ReducedDrive, ReducedPoint, evaluate_points, reduced_drive
 from .store import ChunkStore
 
 #: Largest chunk [points]; chunks are about 1/32 of the study so the progress bar moves.
@@ -209,6 +209,11 @@ def _stack(records: list[dict[str, Any]]) -> dict[str, np.ndarray]:
     return {key: np.array([r[key] for r in records]) for key in records[0]}
 
 
+def _variant_key(point: StudyPoint) -> tuple:
+    """Points with the same key share the model variant and its conditions (dense path: one batch)."""
+    return (point.changes, point.rail, point.wheel_radius)
+
+
 def _line_key(point: StudyPoint) -> tuple:
     """Points with the same key differ only in creepage: one line of :mod:`locodrive.studies.lowrank`."""
     return (point.changes, point.rail, point.wheel_radius, point.wheel_load, point.speed)
@@ -241,7 +246,7 @@ def evaluate_chunk(task: ChunkTask) -> dict[str, np.ndarray]:
     s = task.settings
     lines: dict[tuple, list[int]] = {}
     for i, point in enumerate(task.points):
-        lines.setdefault(_line_key(point) if s.method == "lowrank" else (i,), []).append(i)
+        lines.setdefault(_line_key(point) if s.method == "lowrank" else _variant_key(point), []).append(i)
     records: list[dict[str, Any] | None] = [None] * len(task.points)
     with threadpool_limits(limits=1):
         for indices in lines.values():
@@ -257,7 +262,7 @@ def evaluate_chunk(task: ChunkTask) -> dict[str, np.ndarray]:
                 checkpoint = int(np.argmax([p.creepage for p in operating]))
                 check[checkpoint], fallbacks[checkpoint] = line.check_error, line.fallbacks
             else:
-                results = tuple(evaluate(built, conditions, p) for p in operating)
+                results = tuple(evaluate_points(built, conditions, operating))
             for k, (i, result) in enumerate(zip(indices, results, strict=True)):
                 records[i] = {
                     **_point_record(result),

@@ -71,10 +71,7 @@ import scipy.linalg as sla
 
 from ..analysis.eigen import REAL_ROOT_TOLERANCE, first_order_eigen, root_tolerance
 from ..component import Array
-from ..drive.excitation import harmonics_at
 from ..drive.model import DriveModel, OperatingPoint
-from ..drive.operating import OperatingState
-from .conditions import nominal_torque_value
 from .reduced import (
     Complex,
     ReducedDrive,
@@ -82,9 +79,8 @@ from .reduced import (
     ReducedPoint,
     checked_state,
     first_order_matrix,
-    gear_forces,
     modes_from_roots,
-    point_result,
+    point_results,
     reduced_modes,
     velocity_matrix,
 )
@@ -571,30 +567,11 @@ def evaluate_line(reduced: ReducedDrive, model: DriveModel, points: Sequence[Ope
         modes = [reduced_modes(reduced, s.rotor_speed, s.adhesion_damping) for s in states]
         fallbacks = len(states)
     results: list[ReducedPoint | None] = [None] * len(points)
-    for i, state, mode, record in zip(
-        order, states, modes, _forces(reduced, model, states, modes), strict=True
-    ):
-        results[i] = point_result(reduced, state, mode, *record)
+    for i, result in zip(order, point_results(reduced, model, states, modes), strict=True):
+        results[i] = result
     return LineResult(
         points=tuple(results),  # type: ignore[arg-type]
         check_error=check,
         fallbacks=fallbacks,
         iterations=iterations,
     )
-
-
-def _forces(
-    reduced: ReducedDrive, model: DriveModel, states: Sequence[OperatingState], modes: Sequence[ReducedModes]
-) -> list[tuple]:
-    """``(M0, harmonics, gear forces)`` of every state, the forces solved in one batch."""
-    torques = [nominal_torque_value(model, s) for s in states]
-    harmonics = [harmonics_at(model, s) for s in states]
-    forces, _ = gear_forces(
-        reduced,
-        modes,
-        np.array([s.rotor_speed for s in states]),
-        np.array([s.adhesion_damping for s in states]),
-        np.array([h.frequencies_hz for h in harmonics]),
-        np.array([h.torque_amplitudes(m0) for h, m0 in zip(harmonics, torques, strict=True)]),
-    )
-    return list(zip(torques, harmonics, forces, strict=True))

@@ -704,12 +704,39 @@ def evaluate(reduced: ReducedDrive, model: DriveModel, point: OperatingPoint) ->
     -------
     ReducedPoint
     """
-    state = checked_state(reduced, model, point)
-    modes = reduced_modes(reduced, state.rotor_speed, state.adhesion_damping)
-    m0 = nominal_torque_value(model, state)
-    harmonics = harmonics_at(model, state)
-    force = gear_force(reduced, state.rotor_speed, state.adhesion_damping, m0, harmonics, modes)
-    return point_result(reduced, state, modes, m0, harmonics, force)
+    return evaluate_points(reduced, model, [point])[0]
+
+
+def evaluate_points(
+    reduced: ReducedDrive, model: DriveModel, points: Sequence[OperatingPoint]
+) -> list[ReducedPoint]:
+    """:func:`evaluate` at many points: one eigen-solution per point, the gear forces of all in one batch."""
+    states = [checked_state(reduced, model, p) for p in points]
+    modes = [reduced_modes(reduced, s.rotor_speed, s.adhesion_damping) for s in states]
+    return point_results(reduced, model, states, modes)
+
+
+def point_results(
+    reduced: ReducedDrive,
+    model: DriveModel,
+    states: Sequence[OperatingState],
+    modes: Sequence[ReducedModes],
+) -> list[ReducedPoint]:
+    """What a study records at operating states whose modes are known; the gear forces in one batch."""
+    torques = [nominal_torque_value(model, s) for s in states]
+    harmonics = [harmonics_at(model, s) for s in states]
+    forces, _ = gear_forces(
+        reduced,
+        modes,
+        np.array([s.rotor_speed for s in states]),
+        np.array([s.adhesion_damping for s in states]),
+        np.array([h.frequencies_hz for h in harmonics]),
+        np.array([h.torque_amplitudes(m0) for h, m0 in zip(harmonics, torques, strict=True)]),
+    )
+    return [
+        point_result(reduced, state, mode, m0, harmonic, force)
+        for state, mode, m0, harmonic, force in zip(states, modes, torques, harmonics, forces, strict=True)
+    ]
 
 
 def checked_state(reduced: ReducedDrive, model: DriveModel, point: OperatingPoint) -> OperatingState:
