@@ -1,4 +1,7 @@
-"""Writing figures: PNG and SVG, atomically (no half-written file is left behind)."""
+"""Writing figures: PNG and SVG, atomically (no half-written file is left behind).
+
+Used by every plotting command (``--plot DIR``) and by the report (:mod:`locodrive.report.sections`).
+"""
 
 from __future__ import annotations
 
@@ -6,6 +9,10 @@ from pathlib import Path
 
 from ..errors import ModelError
 from ..export.atomic import atomic_write, check_folder_target
+
+#: SVG text stays text (``<text>`` elements, searchable and a third smaller) instead of a path per glyph,
+#: which took a quarter of each figure's SVG rendering (measured on the report's mode shapes).
+SVG_TEXT = {"svg.fonttype": "none"}
 
 
 def save_figure(fig, folder: str | Path, stem: str, formats: tuple[str, ...] = ("png", "svg")) -> list[Path]:
@@ -16,6 +23,7 @@ def save_figure(fig, folder: str | Path, stem: str, formats: tuple[str, ...] = (
     ModelError
         Naming ``--plot`` if the folder cannot be created or written.
     """
+    import matplotlib
     import matplotlib.pyplot as plt
 
     folder = check_folder_target(folder, "--plot")
@@ -28,7 +36,7 @@ def save_figure(fig, folder: str | Path, stem: str, formats: tuple[str, ...] = (
     try:
         for fmt in formats:
             path = folder / f"{stem}.{fmt}"
-            with atomic_write(path, field="--plot") as handle:
+            with atomic_write(path, field="--plot") as handle, matplotlib.rc_context(SVG_TEXT):
                 fig.savefig(handle, format=fmt, dpi=150)
             paths.append(path)
     finally:
@@ -40,10 +48,12 @@ def figure_bytes(fig, fmt: str = "png", dpi: int = 110, close: bool = True) -> b
     """The figure rendered to bytes (PNG or SVG), then closed."""
     import io
 
+    import matplotlib
     import matplotlib.pyplot as plt
 
     buffer = io.BytesIO()
-    fig.savefig(buffer, format=fmt, dpi=dpi)
+    with matplotlib.rc_context(SVG_TEXT):
+        fig.savefig(buffer, format=fmt, dpi=dpi)
     if close:
         plt.close(fig)
     return buffer.getvalue()
