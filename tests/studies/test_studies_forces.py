@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 import locodrive as ld
-from locodrive.analysis.response import harmonic_response, pulsation_excitation
 from locodrive.drive.excitation import harmonics_at
 from locodrive.drive.system import drive_structure, drive_system
 from locodrive.studies import forces
-from locodrive.studies.conditions import nominal_torque_value, operating_model
-from locodrive.studies.reduced import gear_force, reduced_drive, reduced_modes, velocity_matrix
+from locodrive.studies.check import reduction_error
+from locodrive.studies.conditions import operating_model
+from locodrive.studies.reduced import reduced_modes, velocity_matrix
 
 POINTS = [  # (s0, v [km/h]): the corners of the sweep range and a harmonic near a lightly damped mode
     (1e-4, 5.0),
@@ -28,16 +28,6 @@ POINTS = [  # (s0, v [km/h]): the corners of the sweep range and a harmonic near
 ]
 
 
-@pytest.fixture(scope="module")
-def model():
-    return ld.builtin_model()
-
-
-@pytest.fixture(scope="module")
-def reduced(model):
-    return reduced_drive(model)
-
-
 def _state_and_modes(reduced, model, s0, v):
     point = ld.OperatingPoint(creepage=s0, speed=v / 3.6, wheel_load=1e5)
     drive = drive_system(drive_structure(model), point)
@@ -45,19 +35,11 @@ def _state_and_modes(reduced, model, s0, v):
     return drive, state, reduced_modes(reduced, state.rotor_speed, state.adhesion_damping)
 
 
-@pytest.mark.parametrize(("s0", "v"), POINTS)
-def test_gear_forces_equal_the_full_models_direct_solve(model, reduced, s0, v):
-    drive, state, modes = _state_and_modes(reduced, model, s0, v)
-    full = harmonic_response(drive, pulsation_excitation(drive)).gear_force()
-    ours = gear_force(
-        reduced,
-        state.rotor_speed,
-        state.adhesion_damping,
-        nominal_torque_value(model, state),
-        harmonics_at(model, state),
-        modes,
-    )
-    assert np.max(np.abs(ours - full) / np.abs(full)) < 1e-9
+@pytest.mark.parametrize("rail", ["model", "wet"])
+def test_gear_forces_equal_the_full_models_direct_solve(model, reduced, rail):
+    """``reduction_error`` compares with ``harmonic_response`` of the full drive (another rail: another b)."""
+    points = [ld.OperatingPoint(creepage=s0, speed=v / 3.6, wheel_load=1e5) for s0, v in POINTS]
+    assert reduction_error(reduced, operating_model(model, rail), points).gear_force_error < 1e-9
 
 
 def test_basis_resolvent_inverts_the_basis_block(model, reduced):
@@ -98,19 +80,3 @@ def test_direct_fallback_gives_the_same_forces(model, reduced, monkeypatch):
     without, direct = forces.mesh_forces(*args, [None], w)  # no eigenpairs: solved directly as well
     assert direct == 1
     np.testing.assert_array_equal(without, solved)
-
-
-def test_forces_follow_the_rail_condition(model, reduced):
-    """Wet rail: another adhesion damping, same agreement with the full model."""
-    wet = operating_model(model, "wet")
-    drive, state, modes = _state_and_modes(reduced, wet, 0.02, 110.0)
-    full = harmonic_response(drive, pulsation_excitation(drive)).gear_force()
-    ours = gear_force(
-        reduced,
-        state.rotor_speed,
-        state.adhesion_damping,
-        nominal_torque_value(wet, state),
-        harmonics_at(wet, state),
-        modes,
-    )
-    assert np.max(np.abs(ours - full) / np.abs(full)) < 1e-9

@@ -12,21 +12,11 @@ import pytest
 
 import locodrive as ld
 from locodrive.studies import lowrank
-from locodrive.studies.reduced import evaluate, reduced_drive
+from locodrive.studies.reduced import evaluate
 from locodrive.studies.sweep import Axis, sweep
 
 #: Tracked against dense: relative root difference allowed (Newton stops at a 1e-11 backward error).
 EXACT = 1e-9
-
-
-@pytest.fixture(scope="module")
-def model():
-    return ld.builtin_model()
-
-
-@pytest.fixture(scope="module")
-def reduced(model):
-    return reduced_drive(model)
 
 
 def line(model, speed_kmh, creepages):

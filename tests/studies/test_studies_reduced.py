@@ -17,16 +17,6 @@ from locodrive.studies.reduced import evaluate, reduced_drive
 ERROR_BOUND = 1e-6
 
 
-@pytest.fixture(scope="module")
-def model():
-    return ld.builtin_model()
-
-
-@pytest.fixture(scope="module")
-def reduced(model):
-    return reduced_drive(model)
-
-
 def sample_points():
     """Corners and interior of the sweep range: s0 1e-4..0.2, v 5..220 km/h, two wheel loads."""
     return [

@@ -307,12 +307,15 @@ class FastModel:
 
     def system(self, values: Array) -> LinearSystem:
         """A component-free :class:`LinearSystem` (M, K, C as damping) for the eigen-solvers."""
-        m = self.matrices(values)
+        return self.system_of(self.matrices(values))
+
+    def system_of(self, matrices) -> LinearSystem:
+        """The component-free :class:`LinearSystem` of matrices this model assembled (:meth:`matrices`)."""
         return LinearSystem(
-            mass=m.mass,
-            stiffness=m.stiffness,
-            damping=m.velocity,
-            gyroscopic=np.zeros_like(m.velocity),
+            mass=matrices.mass,
+            stiffness=matrices.stiffness,
+            damping=matrices.velocity,
+            gyroscopic=np.zeros_like(matrices.velocity),
             spin_speed=0.0,
             dofs=self.dofs,
             components=(),

@@ -144,15 +144,7 @@ class _Problem:
         if self.x_cache is not None and np.array_equal(x, self.x_cache):
             return self.cached
         matrices = self.fast.matrices(self.values(x))
-        system = LinearSystem(
-            mass=matrices.mass,
-            stiffness=matrices.stiffness,
-            damping=matrices.velocity,
-            gyroscopic=np.zeros_like(matrices.velocity),
-            spin_speed=0.0,
-            dofs=self.fast.dofs,
-            components=(),
-        )
+        system = self.fast.system_of(matrices)
         modes = lowest_modes(matrices.mass, matrices.stiffness, self.fast.free, self.count)
         if self.shapes is None:
             scores = score_matrix(
@@ -176,15 +168,7 @@ class _Problem:
         return self.target.local_character_weight
 
     def _system(self, matrices) -> LinearSystem:
-        return LinearSystem(
-            mass=matrices.mass,
-            stiffness=matrices.stiffness,
-            damping=matrices.velocity,
-            gyroscopic=np.zeros_like(matrices.velocity),
-            spin_speed=0.0,
-            dofs=self.fast.dofs,
-            components=(),
-        )
+        return self.fast.system_of(matrices)
 
     def scores(self, x: Array, reference: Array | None = None) -> Array:
         """Description scores (T,) of the modes paired with the rows at x.
