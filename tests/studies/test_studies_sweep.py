@@ -119,3 +119,28 @@ def test_paths_and_bad_axes(model):
         Axis("rail", ("icy",))
     with pytest.raises(ld.ModelError, match="speed"):
         Axis("speed", ())
+
+
+def test_meanwhile_runs_once_beside_the_workers_and_changes_nothing(model):
+    """``workers=2`` (one spawned worker and this process): ``meanwhile`` runs once, the rows are the same."""
+    points = engine_points(model)
+    settings = engine.default_settings(model, method="dense")
+    calls = []
+    here = engine.run_points(
+        model, points, settings, workers=2, progress=False, meanwhile=lambda: calls.append(1)
+    )
+    alone = engine.run_points(
+        model, points, settings, workers=1, progress=False, meanwhile=lambda: calls.append(2)
+    )
+    assert calls == [1]  # called with workers, not when this process computes alone
+    for key, values in alone.items():
+        np.testing.assert_array_equal(here[key], values, err_msg=key)
+
+
+def engine_points(model):
+    """Twelve points in several chunks (the chunk size is 1/32 of a study, at least 1)."""
+    return [
+        engine.StudyPoint((), s0, v / 3.6, 1e5)
+        for s0 in (0.001, 0.005, 0.02)
+        for v in (30.0, 90.0, 150.0, 220.0)
+    ]
