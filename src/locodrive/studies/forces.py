@@ -32,13 +32,14 @@ is a poor inverse) is solved directly (``numpy.linalg.solve`` of Z, size n) and 
 Free motions.  A free motion's position state is deflated from the first-order problem (its root is 0
 and its left vector vanishes); in the forced response its position is its velocity over i omega, so its
 rows of x_j are scaled by ``lambda_j / (i omega)``.  An undamped free motion (a defective root 0) has no
-such expansion: the caller solves those points directly (``modes=None``).
+such expansion: its points have no resolvent (None) and are solved directly.
 
-Cost per point with one BLAS thread: a few products of size m and n per sweep and harmonic, against
+Cost per point with one BLAS thread: a few products of size m and n per step and harmonic, against
 five 82 x 82 LU solves (1.1 ms) of the previous Schur-complement method, which coupled only the 82 modes
 below three times the highest harmonic (2.3e-8 off the full model).
 
-Used by :mod:`locodrive.studies.reduced` (the dense path, the single-point :func:`gear_force`) and
+Used by :mod:`locodrive.studies.reduced` (:func:`~locodrive.studies.reduced.gear_forces`: the dense path and
+the single-point ``gear_force``) and
 :mod:`locodrive.studies.lowrank` (tracked lines); checked against the full model's direct solve by
 :func:`locodrive.studies.check.reduction_error` and ``tests/studies/test_studies_forces.py``.
 """
