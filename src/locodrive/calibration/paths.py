@@ -173,10 +173,6 @@ def _copy_along(out: dict, path: str) -> None:
             node[key] = copy.deepcopy(node[key])
 
 
-def _top_level(path: str) -> str:
-    return str(_tokens(path)[0])  # _tokens checks that a path starts with a name
-
-
 def _set_value(out: dict, first: float, path: str, si: float) -> None:
     locations = locate(out, path)
     for loc in locations:

@@ -439,9 +439,7 @@ def _run_chunks(
     bar = tqdm(total=points, unit="pt", disable=None if progress else True, desc="locodrive")
     bar.update(sum(len(chunks[i]) for i in results))
     source = (
-        _dask_results(todo, scheduler)
-        if scheduler is not None
-        else _local_results(todo, workers, meanwhile)
+        _dask_results(todo, scheduler) if scheduler is not None else _local_results(todo, workers, meanwhile)
     )
     with bar:
         for index, arrays in source:

@@ -175,7 +175,6 @@ def mesh_forces(
         If a harmonic coincides with an undamped natural frequency (singular Z).
     """
     omega = np.atleast_2d(np.asarray(omega, dtype=float))
-    n_points = omega.shape[0]
     out = np.empty(omega.shape, dtype=complex)
     iterative = [i for i, r in enumerate(resolvents) if r is not None]
     todo = [i for i, r in enumerate(resolvents) if r is None]
@@ -199,7 +198,6 @@ def mesh_forces(
     for i in todo:
         dense = (*parts, wheel_factor @ wheel_factor.T)
         out[i] = _direct(omega2, dense, coefficients[i], torque, mesh, omega[i])
-    assert out.shape[0] == n_points
     return out, len(todo)
 
 

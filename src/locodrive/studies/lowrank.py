@@ -82,6 +82,7 @@ from .reduced import (
     modes_from_roots,
     point_results,
     reduced_modes,
+    velocity_coefficients,
     velocity_matrix,
 )
 
@@ -173,7 +174,7 @@ def _factors(reduced: ReducedDrive) -> _Factors:
 
 def _tolerance(reduced: ReducedDrive, factors: _Factors, spin: Array, b: Array) -> Array:
     """Round-off bound of the dense path's roots at each point (``root_tolerance`` of ||A_RR||_F) [rad/s]."""
-    coefficients = np.stack([spin, np.ones_like(spin), b])
+    coefficients = velocity_coefficients(spin, b).T
     norm2 = factors.fixed_norm2 + np.einsum("ip,ij,jp->p", coefficients, factors.gram, coefficients)
     size = 2 * reduced.size - reduced.rigid
     return root_tolerance(1.0, size, np.ones(spin.size)) * np.sqrt(np.maximum(norm2, 0.0))
@@ -524,7 +525,7 @@ def track_line(
             lam, z = ref.mu[ref.tracked], np.eye(size, dtype=complex)[:, ref.tracked]
             history = [(s0, lam, z)]
         tracked.append((ref, lam, z))
-    coefficients = np.stack([spin_per_unit * (1.0 + s_all), np.ones_like(s_all), b_all], axis=1)
+    coefficients = velocity_coefficients(spin_per_unit * (1.0 + s_all), b_all)
     found = _batch_modes(reduced, tracked, tolerance, coefficients)
     modes = []
     for i, point in enumerate(found):

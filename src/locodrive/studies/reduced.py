@@ -448,9 +448,14 @@ def refine_roots(
     return roots + lam2 * coupling  # the slope y^T (2 lambda + C_rr) x is 1 (see above)
 
 
-def velocity_coefficients(rotor_speed: float, adhesion_damping: float) -> Array:
-    """``(omega_0, 1, b)``: the coefficients of ``(G, B_0, B_w)`` in C (:func:`velocity_matrix`)."""
-    return np.array([rotor_speed, 1.0, adhesion_damping])
+def velocity_coefficients(rotor_speed: float | Array, adhesion_damping: float | Array) -> Array:
+    """``(omega_0, 1, b)``: the coefficients of ``(G, B_0, B_w)`` in C (:func:`velocity_matrix`).
+
+    Scalars give shape (3,), arrays of P points (P, 3).
+    """
+    spin = np.asarray(rotor_speed, dtype=float)
+    b = np.broadcast_to(np.asarray(adhesion_damping, dtype=float), spin.shape)
+    return np.stack([spin, np.ones_like(spin), b], axis=-1)
 
 
 def first_order_matrix(reduced: ReducedDrive, velocity: Array) -> Array:
@@ -671,8 +676,7 @@ def gear_forces(
         If a harmonic coincides with an undamped natural frequency (singular dynamic stiffness).
     """
     w = 2.0 * np.pi * np.atleast_2d(frequencies_hz)
-    spins = np.asarray(rotor_speeds, dtype=float)
-    coefficients = np.stack([spins, np.ones_like(spins), np.asarray(adhesion_dampings, dtype=float)], axis=1)
+    coefficients = velocity_coefficients(rotor_speeds, adhesion_dampings)
     transfer, direct = mesh_forces(
         reduced.omega2,
         (reduced.gyroscopic, reduced.damping),
