@@ -26,7 +26,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import locodrive as ld  # noqa: E402
 from locodrive.report import build_report, write_report  # noqa: E402
-from locodrive.studies.report_sections import study_sections  # noqa: E402
+from locodrive.studies.report_sections import REPORT_STUDIES  # noqa: E402
 
 
 def _run(parallel: bool, folder: Path):
@@ -36,7 +36,7 @@ def _run(parallel: bool, folder: Path):
         steps.append((step, time.perf_counter(), time.process_time()))
 
     wall0, cpu0 = time.perf_counter(), time.process_time()
-    report = build_report(ld.builtin_model(), progress=progress, studies=study_sections, parallel=parallel)
+    report = build_report(ld.builtin_model(), progress=progress, studies=REPORT_STUDIES, parallel=parallel)
     progress("writing HTML, PDF, figures and data")
     html = write_report(report, folder)
     progress("done")

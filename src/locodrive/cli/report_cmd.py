@@ -39,10 +39,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _studies():
     try:
-        from ..studies.report_sections import study_sections
+        from ..studies.report_sections import REPORT_STUDIES
     except ImportError:
         return None
-    return study_sections
+    return REPORT_STUDIES
 
 
 def run(args: argparse.Namespace) -> str:

@@ -39,6 +39,15 @@ def _run(studies: Callable[..., Any], model: DriveModel, point: OperatingPoint) 
         return studies(model, files, point=point), files
 
 
+def run_studies(
+    studies: Callable[..., Any], model: DriveModel, point: OperatingPoint, data_files: dict[str, str]
+) -> Any:
+    """Run ``studies`` in this process, as the worker would (one BLAS thread); adds its data files."""
+    out, files = _run(studies, model, point)
+    data_files.update(files)
+    return out
+
+
 def _cores() -> int:
     try:
         return len(os.sched_getaffinity(0))
@@ -77,12 +86,11 @@ class PendingStudies:
     def result(self, data_files: dict[str, str]) -> Any:
         """The studies' result; their data files are added to ``data_files``."""
         if self.future is None:
-            out, files = _run(self.studies, self.model, self.point)
-        else:
-            try:
-                out, files = self.future.result()
-            finally:
-                self.executor.shutdown(wait=True)
+            return run_studies(self.studies, self.model, self.point, data_files)
+        try:
+            out, files = self.future.result()
+        finally:
+            self.executor.shutdown(wait=True)
         data_files.update(files)
         return out
 

@@ -29,7 +29,7 @@ from ..drive.model import DriveModel, OperatingPoint
 from ..drive.system import drive_structure, drive_system
 from ..export.records import modal_records, operating_point_record, response_record, stability_record
 from ..modelfile import text_hash
-from .background import PendingStudies, start_studies
+from .background import PendingStudies, run_studies, start_studies
 from .document import Report, Section
 from .sections import (
     CreepageResult,
@@ -81,13 +81,26 @@ class StudyResults:
     damping: str = ""
 
 
+@dataclass(frozen=True, slots=True)
+class StudySplit:
+    """Operating-range studies in two halves: one for the second process, one for this process.
+
+    Each is called as ``studies(model, data_files, point=...)`` and returns :class:`StudyResults`; the
+    report shows the foreground's sections first.  This process runs the foreground after its own
+    analyses, while the background half runs in the second process (:mod:`.background`).
+    """
+
+    background: Callable[..., StudyResults]
+    foreground: Callable[..., StudyResults]
+
+
 def build_report(
     model: DriveModel,
     point: OperatingPoint | None = None,
     creepages: Sequence[float] | None = None,
     command: str = "",
     progress: Callable[[str], None] = lambda _: None,
-    studies: Callable[..., StudyResults] | None = None,
+    studies: Callable[..., StudyResults] | StudySplit | None = None,
     model_file: str = "",
     parallel: bool = False,
 ) -> Report:
@@ -105,9 +118,10 @@ def build_report(
         The command line, recorded for reproducibility.
     progress : callable
         Receives a short text before each step.
-    studies : callable, optional
+    studies : callable or StudySplit, optional
         ``studies(model, data_files, point=...)`` adds operating-range sections (Campbell diagram,
-        stability map) and the stability map the summary takes its margin from.
+        stability map) and the stability map the summary takes its margin from; a :class:`StudySplit`
+        runs its background half in the second process and its foreground half here.
     model_file : str
         Path of the model file (shown with its sha256); default: the built-in file.
     parallel : bool
@@ -119,12 +133,15 @@ def build_report(
         list(creepages) if creepages else [point.creepage, *([0.005] if point.creepage != 0.005 else [])]
     )
     point = dataclasses.replace(point, creepage=creepages[0])
-    pending = None if studies is None else start_studies(studies, model, point, parallel)
+    background, foreground = (
+        (studies.background, studies.foreground) if isinstance(studies, StudySplit) else (studies, None)
+    )
+    pending = None if background is None else start_studies(background, model, point, parallel)
     # two processes on the cores: one BLAS thread each (small dense problems, threads only contend)
     threads = threadpool_limits(limits=1) if pending is not None and pending.future else nullcontext()
     try:
         with threads:
-            return _build(model, point, creepages, command, progress, pending, model_file)
+            return _build(model, point, creepages, command, progress, pending, model_file, foreground)
     except BaseException:
         if pending is not None:
             pending.cancel()
@@ -139,6 +156,7 @@ def _build(
     progress: Callable[[str], None],
     pending: PendingStudies | None,
     model_file: str,
+    foreground: Callable[..., StudyResults] | None = None,
 ) -> Report:
     data_files: dict[str, str] = {}
     progress("model and operating point")
@@ -179,10 +197,15 @@ def _build(
     sections.append(response_section(results, data_files, frf_figure(frf, modal) if frf else None, damping))
     sections.append(resonance_section(results, damping))
     extra = StudyResults(sections=())
+    if foreground is not None:
+        progress("operating-range studies (this process)")
+        extra = run_studies(foreground, model, point, data_files)
+        sections += extra.sections
     if pending is not None:
         progress("operating-range studies")
-        extra = pending.result(data_files)
-        sections += extra.sections
+        back = pending.result(data_files)
+        sections += back.sections
+        extra = StudyResults(extra.sections + back.sections, back.stability, back.damping or extra.damping)
     progress("validation against Tab. 3")
     calibrated = _calibrated(model)
     tab3 = tab3_rows(modal, calibrated)

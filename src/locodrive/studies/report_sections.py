@@ -1,10 +1,16 @@
-"""Operating-range sections of the assessment report: Campbell diagram and stability map (issue 6).
+"""Operating-range sections of the assessment report: Campbell diagram, stability map, transient loads.
 
 Kept small on purpose: a Campbell diagram at the model's creepage over 10-220 km/h and a stability map on
 a coarse s0 x v grid for the model's creep law and (for a Polach law) dry and wet rail, at three speeds
-and the operating speed, both on the reduced model, in this process (no workers), so that the whole
-report stays well under 30 s.  The summary's stability margin is the boundary of the model's creep law
-at the operating speed.  The full studies are the ``campbell`` and ``stability`` commands.  Used by
+and the operating speed, both on the reduced model, without workers, so that the whole report stays
+within 15 s.  The summary's stability margin is the boundary of the model's creep law at the operating
+speed.  The full studies are the ``campbell`` and ``stability`` commands.
+
+Two halves.  :data:`REPORT_STUDIES` splits them for ``locodrive report``: the stability map and the
+transient loads (:func:`range_sections`) run in the report's second process, the Campbell diagram
+(:func:`campbell_sections`) in the report's own process after its modal part, so that the two processes
+finish together (measured: the second process was the report's long pole by 10 s when it ran all three).
+:func:`study_sections` runs all three in one process.  Used by
 :func:`locodrive.report.build.build_report` through ``locodrive report``.
 """
 
@@ -16,7 +22,7 @@ from ..creep import PolachLaw
 from ..drive.model import DriveModel, OperatingPoint
 from ..drive.system import damping_label
 from ..plots.interactive import campbell_spec, stability_spec
-from ..report.build import StudyResults
+from ..report.build import StudyResults, StudySplit
 from ..report.document import Section, Table
 from ..report.sections import csv_text, figure
 from .campbell import campbell_diagram
@@ -32,17 +38,32 @@ STABILITY_KMH = np.array([50.0, 120.0, 200.0])
 def study_sections(
     model: DriveModel, data_files: dict[str, str], point: OperatingPoint | None = None
 ) -> StudyResults:
-    """The Campbell and stability sections of the report and the stability map behind them.
+    """The Campbell, stability and transient-loads sections of the report, all in this process.
 
     Parameters
     ----------
     model : DriveModel
     data_files : dict
-        Receives the CSV files of the crossings and the boundaries.
+        Receives the CSV files of the crossings, the boundaries and the transient loads.
     point : OperatingPoint, optional
         Operating point (default: the model's); its speed is added to the stability map.
 
-    Both sections state the damping of the reduced model the studies run on (the model's own, from
+    Returns
+    -------
+    StudyResults
+        The sections of :func:`campbell_sections` then :func:`range_sections`, and the stability map.
+    """
+    front = campbell_sections(model, data_files, point)
+    back = range_sections(model, data_files, point)
+    return StudyResults(front.sections + back.sections, back.stability, back.damping)
+
+
+def campbell_sections(
+    model: DriveModel, data_files: dict[str, str], point: OperatingPoint | None = None
+) -> StudyResults:
+    """The Campbell section: damped frequencies over speed at the point's creepage, with crossings.
+
+    The section states the damping of the reduced model it runs on (the model's own, from
     :func:`locodrive.drive.system.damping_label`).
     """
     point = model.operating_point if point is None else point
@@ -87,6 +108,19 @@ def study_sections(
         ),
         damping,
     )
+    return StudyResults((campbell_section,), None, damping)
+
+
+def range_sections(
+    model: DriveModel, data_files: dict[str, str], point: OperatingPoint | None = None
+) -> StudyResults:
+    """The stability map over creepage and speed (and rails) and the transient loads.
+
+    The stability section states the damping of the reduced model; the stability map is returned for the
+    summary's margin.
+    """
+    point = model.operating_point if point is None else point
+    damping = f"{damping_label(model)} (reduced modal model)"
     rails = ("model", "dry", "wet") if isinstance(model.creep_law, PolachLaw) else ("model",)
     speeds = np.unique(np.append(STABILITY_KMH / 3.6, point.speed))
     stability = stability_map(
@@ -128,4 +162,8 @@ def study_sections(
     from ..simulate.report_section import transient_section  # the time simulations of issue 11
 
     transient = transient_section(model, data_files)
-    return StudyResults((campbell_section, stability_section, transient), stability, damping)
+    return StudyResults((stability_section, transient), stability, damping)
+
+
+#: The report's split: the range studies in its second process, the Campbell diagram in its own.
+REPORT_STUDIES = StudySplit(background=range_sections, foreground=campbell_sections)
