@@ -57,8 +57,10 @@ from .paths import with_values
 from .reduced import LIMIT_HZ, ReducedDrive, ReducedPoint, evaluate_points, reduced_drive
 from .store import ChunkStore
 
-#: Largest chunk [points]; chunks are about 1/32 of the study so the progress bar moves.
-MAX_CHUNK = 200
+#: Largest chunk [points]; chunks are about 1/32 of the study so the progress bar moves.  At the end a
+#: process waits for the other's last chunk: 100 points (one line of the issue-12 map, about 0.4 s)
+#: halved that wait against 200 (per-chunk time stamps, two runs each: 0.07-0.66 s against 0.84-1.23 s).
+MAX_CHUNK = 100
 #: Evaluation methods of :class:`Settings`.
 METHODS = ("lowrank", "dense")
 #: Reduced models built in this process, by model, parameter changes and settings (workers reuse them).

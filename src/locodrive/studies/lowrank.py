@@ -226,22 +226,38 @@ def _product_norm(left: Complex, right: Complex) -> float:
     return float(np.linalg.norm(r_left @ r_right.conj().T, 2)) * (1.0 + 1e-6)
 
 
-def _solve_rank2(ref: _Reference, shift: Complex, db: float, rhs: Complex) -> Complex:
-    """``M_j^-1 rhs[:, :, j]`` for each root j, ``M_j = diag(mu - shift_j) - db P Q^T``; rhs (r, c, a).
+def _newton_step(
+    ref: _Reference, la: Complex, za: Complex, fz: Complex, ds: float, db: float
+) -> tuple[Complex, Complex]:
+    """One Newton step for the roots ``la`` with vectors ``za`` (columns) and ``fz = F za``.
 
-    Sherman-Morrison-Woodbury with the 2 x 2 capacitance ``K_j = I - db Q^T D_j^-1 P`` of each root
-    (``D_j = diag(mu - shift_j)``): ``M_j^-1 v = D_j^-1 v + db D_j^-1 P K_j^-1 Q^T D_j^-1 v``, O(r) per
-    root and column.
+    ``M = diag(mu - lambda) - db P Q^T`` per root, inverted by Sherman-Morrison-Woodbury with the 2 x 2
+    capacitance ``K = I - db Q^T D^-1 P`` (``D = diag(mu - lambda)``):
+    ``M^-1 v = D^-1 v + db D^-1 P K^-1 Q^T D^-1 v``.  The step is ``z_new = M^-1 (ds F z + d lambda z)``
+    with ``d lambda = (z^H z - ds z^H M^-1 F z) / (z^H M^-1 z)``; both scalars come from the Woodbury form
+    (``z^H D^-1 v`` plus a rank-2 term), so ``M^-1`` is applied once, to the combined right-hand side.
+    O(r) per root.  Returns the new vectors and the root steps.
     """
-    r, c, a = rhs.shape
-    inv = 1.0 / (ref.mu[:, None] - shift[None, :])
-    k = db * (ref.qp @ inv)
-    k00, k11 = 1.0 - k[0], 1.0 - k[3]
-    det = k00 * k11 - k[1] * k[2]
-    dv = rhs * inv[:, None, :]
-    q = (ref.qt @ dv.reshape(r, c * a)).reshape(2, c, a)
-    y = np.stack([(k11 * q[0] + k[1] * q[1]) / det, (k[2] * q[0] + k00 * q[1]) / det])
-    return dv + (db * inv)[:, None, :] * (ref.p @ y.reshape(2, c * a)).reshape(r, c, a)
+    inv = 1.0 / (ref.mu[:, None] - la[None, :])  # D^-1, one column per root
+    k = db * (ref.qp @ inv)  # Q^T D^-1 P, entries 00, 01, 10, 11
+    k00, k11, k01, k10 = 1.0 - k[0], 1.0 - k[3], -k[1], -k[2]
+    det = k00 * k11 - k01 * k10
+
+    def capacitance_solve(q: Complex) -> Complex:  # K^-1 q for (2, roots)
+        return np.stack([k11 * q[0] - k01 * q[1], k00 * q[1] - k10 * q[0]]) / det
+
+    d_fz, d_z = fz * inv, za * inv  # D^-1 F z, D^-1 z
+    y_fz, y_z = capacitance_solve(ref.qt @ d_fz), capacitance_solve(ref.qt @ d_z)
+    h = za.conj() * inv  # z^H D^-1, one row per root
+    hp = ref.p.T @ h  # z^H D^-1 P (2, roots)
+    w_g = np.einsum("ij,ij->j", h, fz) + db * np.sum(hp * y_fz, axis=0)  # z^H M^-1 F z
+    w_c = np.einsum("ij,ij->j", h, za) + db * np.sum(hp * y_z, axis=0)  # z^H M^-1 z
+    zz = np.einsum("ij,ij->j", za.conj(), za).real
+    delta = (zz - ds * w_g) / w_c
+    new = ds * d_fz
+    new += delta * d_z
+    new += inv * (ref.p @ (db * (ds * y_fz + delta * y_z)))
+    return new, delta
 
 
 def _newton(
@@ -278,10 +294,7 @@ def _newton(
             if steps == MAX_ITERATIONS:
                 return lam, z / np.linalg.norm(z, axis=0), False, steps
             active, za, la, fz = active[keep], za[:, keep], la[keep], fz[:, keep]
-        solved = _solve_rank2(ref, la, db, np.stack([fz, za], axis=1))  # g = M^-1 F z, c = M^-1 z
-        w_g, w_c = np.einsum("ij,icj->cj", za.conj(), solved)
-        delta = (np.einsum("ij,ij->j", za.conj(), za) - ds * w_g) / w_c
-        new = ds * solved[:, 0] + delta * solved[:, 1]
+        new, delta = _newton_step(ref, la, za, fz, ds, db)
         z[:, active], lam[active] = new, la + delta
         steps += 1
         estimate = (abs(ds) * ref.f_norm + np.abs(delta)) * np.linalg.norm(za - new, axis=0)
