@@ -64,3 +64,20 @@ def test_busy_or_single_core_machines_keep_the_studies_here(model, monkeypatch):
     monkeypatch.setattr(background, "_cores", lambda: 1)
     monkeypatch.setattr(background, "idle_cores", lambda: 1.0)
     assert start_studies(small_study, model, model.operating_point).future is None
+
+
+def test_split_studies_merge_in_order_and_keep_the_stability_map():
+    """The report's two halves (StudySplit) give the sections of the first half, then of the second."""
+    from locodrive.report.build import StudyResults, merged_studies
+    from locodrive.report.document import Section
+
+    front = StudyResults((Section("Campbell"),), None, "front damping")
+    back = StudyResults((Section("Stability"), Section("Transient")), "map", "back damping")
+    merged = merged_studies(front, back)
+    assert [s.title for s in merged.sections] == ["Campbell", "Stability", "Transient"]
+    assert merged.stability == "map"
+    assert merged.damping == "back damping"
+    alone = merged_studies(StudyResults((), "first map", "d"), StudyResults((Section("x"),)))
+    assert alone.stability == "first map"
+    assert alone.damping == "d"
+

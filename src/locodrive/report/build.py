@@ -94,6 +94,15 @@ class StudySplit:
     foreground: Callable[..., StudyResults]
 
 
+def merged_studies(first: StudyResults, second: StudyResults) -> StudyResults:
+    """Two halves' results as one: the sections in order; the second's stability map and damping first."""
+    return StudyResults(
+        first.sections + second.sections,
+        first.stability if second.stability is None else second.stability,
+        second.damping or first.damping,
+    )
+
+
 def build_report(
     model: DriveModel,
     point: OperatingPoint | None = None,
@@ -200,12 +209,10 @@ def _build(
     if foreground is not None:
         progress("operating-range studies (this process)")
         extra = run_studies(foreground, model, point, data_files)
-        sections += extra.sections
     if pending is not None:
         progress("operating-range studies")
-        back = pending.result(data_files)
-        sections += back.sections
-        extra = StudyResults(extra.sections + back.sections, back.stability, back.damping or extra.damping)
+        extra = merged_studies(extra, pending.result(data_files))
+    sections += extra.sections
     progress("validation against Tab. 3")
     calibrated = _calibrated(model)
     tab3 = tab3_rows(modal, calibrated)

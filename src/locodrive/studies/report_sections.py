@@ -22,7 +22,7 @@ from ..creep import PolachLaw
 from ..drive.model import DriveModel, OperatingPoint
 from ..drive.system import damping_label
 from ..plots.interactive import campbell_spec, stability_spec
-from ..report.build import StudyResults, StudySplit
+from ..report.build import StudyResults, StudySplit, merged_studies
 from ..report.document import Section, Table
 from ..report.sections import csv_text, figure
 from .campbell import campbell_diagram
@@ -53,9 +53,9 @@ def study_sections(
     StudyResults
         The sections of :func:`campbell_sections` then :func:`range_sections`, and the stability map.
     """
-    front = campbell_sections(model, data_files, point)
-    back = range_sections(model, data_files, point)
-    return StudyResults(front.sections + back.sections, back.stability, back.damping)
+    return merged_studies(
+        campbell_sections(model, data_files, point), range_sections(model, data_files, point)
+    )
 
 
 def campbell_sections(
