@@ -80,4 +80,3 @@ def test_split_studies_merge_in_order_and_keep_the_stability_map():
     alone = merged_studies(StudyResults((), "first map", "d"), StudyResults((Section("x"),)))
     assert alone.stability == "first map"
     assert alone.damping == "d"
-
