@@ -22,8 +22,8 @@ import pytest
 import locodrive as ld
 from locodrive.cli.main import main
 from locodrive.modelfile import builtin_text, model_from_toml
-from locodrive.report import build_report, write_report
 from locodrive.report import write as report_write
+from locodrive.report import write_report
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 SECTIONS = (
@@ -200,12 +200,6 @@ def test_second_model_file_gives_its_own_numbers(variant_report, builtin_report,
         ld.operating_state(model_from_toml(variant_text())).rotor_speed
     )
     assert "585" in (folder / "data" / "parameters.csv").read_text()
-
-
-@pytest.fixture(scope="module")
-def plain_report():
-    """The built-in model's report without the operating-range studies, built once for the writer tests."""
-    return build_report(ld.builtin_model(), creepages=[0.002])
 
 
 def test_existing_report_replaced_only_when_complete(tmp_path, monkeypatch, plain_report):

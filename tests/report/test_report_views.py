@@ -9,7 +9,6 @@ own rules (no NaN) for what plotly.js receives.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 
 import numpy as np
@@ -23,7 +22,6 @@ from locodrive.couplings.gear_mesh import GearGeometry
 from locodrive.drive.build import MESH
 from locodrive.plots.drive_shape import SCALE_MM, drive_shape
 from locodrive.plots.studies import spread_labels
-from locodrive.report import build_report
 
 
 @pytest.fixture(scope="module")
@@ -139,11 +137,9 @@ def test_spread_labels_keeps_order_and_gap():
     assert spread_labels(far, 2.0) == pytest.approx(far)
 
 
-def test_report_builds_with_another_operating_creepage():
-    """The summary's operating creepage is the first one compared (here not the model's)."""
-    model = ld.builtin_model()
-    point = dataclasses.replace(model.operating_point, creepage=0.004)
-    report = build_report(model, point, [0.004, 0.002])
+def test_report_builds_with_another_operating_creepage(plain_report):
+    """The summary's operating creepage is the first one compared (here not the model's: conftest)."""
+    report = plain_report
     assert "s0 = 0.004" in report.summary.tables[1].caption
     assert "not checked" in report.summary.paragraphs[0]
 
