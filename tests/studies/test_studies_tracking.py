@@ -85,6 +85,24 @@ def test_campbell_of_the_109e_tracks_and_lists_crossings():
     np.testing.assert_allclose(result.frequencies_hz[:, 18], f_cons, rtol=5e-3)
 
 
+def test_campbell_tracked_along_the_speed_equals_one_eigen_solution_per_speed(monkeypatch):
+    """From MIN_TRACKED_SPEEDS speeds on the roots are tracked from speed to speed (low-rank Newton);
+    the reference is the dense eigen-solution of the same reduced model at every speed (scipy eig)."""
+    from locodrive.studies import campbell
+
+    model = ld.builtin_model()
+    speeds = np.linspace(10.0, 220.0, campbell.MIN_TRACKED_SPEEDS + 10) / 3.6
+    tracked = campbell_diagram(model, speeds, count=30)
+    monkeypatch.setattr(campbell, "MIN_TRACKED_SPEEDS", 10**9)
+    dense = campbell_diagram(model, speeds, count=30)
+    scale = np.maximum(np.abs(dense.eigenvalues), 1.0)
+    assert np.max(np.abs(tracked.eigenvalues - dense.eigenvalues) / scale) < 1e-9
+    np.testing.assert_allclose(tracked.mac, dense.mac, atol=1e-9)
+    assert [(c.mode, c.excitation) for c in tracked.crossings] == [
+        (c.mode, c.excitation) for c in dense.crossings
+    ]
+
+
 def test_frequency_laws():
     v = np.array([0.0, 100 / 3.6, 220 / 3.6])
     rotor = np.array([0.0, 10.0, 20.0])

@@ -8,6 +8,11 @@ optimal assignment (:func:`track_by_shape`).  Modes whose frequencies cross keep
 would swap them); modes that veer follow their branch while their shapes exchange.  Tracks are labelled
 with the conservative mode paired (by shape) with the root at the first speed.
 
+From :data:`MIN_TRACKED_SPEEDS` speeds on, the roots themselves come from tracking along the speed axis
+(:func:`locodrive.studies.lowrank.track_speeds`: the previous speeds' roots and vectors start Newton on the
+low-rank update of one decomposition) instead of a dense eigen-solution per speed; the two agree to
+round-off (``tests/studies/test_studies_tracking.py``).
+
 Excitation lines come from :mod:`locodrive.studies.excitation` (fixed harmonics of Tab. 2, inverter lines
 ``m f_c +- n f_1``, the gear mesh ``z_P f_rotor``, rotor orders).  :func:`crossings` lists where a tracked
 damped frequency meets a line (linear interpolation between speeds).
@@ -34,11 +39,17 @@ from ..errors import ModelError
 from ..system import LinearSystem
 from .conditions import operating_model
 from .excitation import ExcitationLine, excitation_lines
+from .lowrank import track_speeds
 from .reduced import LIMIT_HZ, reduced_drive, reduced_modes
 
 Complex = NDArray[np.complex128]
 
 _FREQUENCY_WEIGHT = 1e-2
+#: From this many speeds on, the roots are tracked from speed to speed (:func:`track_speeds`) instead of
+#: one dense eigen-solution per speed.  Measured on the 109E over 10-220 km/h (docs/studies.md): 8.7 against
+#: 10.2 ms per speed at 40 speeds, 5.1 against 11.0 at 200; at 22 speeds tracking is slower (12.3 against
+#: 9.9 ms: half the steps are too large for Newton and fall back).
+MIN_TRACKED_SPEEDS = 40
 
 
 def track_by_shape(
@@ -244,20 +255,24 @@ def campbell_diagram(
     n0 = base.wheel_load if wheel_load is None else wheel_load
     reduced = reduced_drive(model, limit_hz=limit_hz)
     conditions = operating_model(model, rail)
-    roots, shapes, rotor, paired = [], [], [], []
+    states = [
+        operating_state(conditions, OperatingPoint(creepage=s0, speed=speed, wheel_load=n0)) for speed in v
+    ]
+    spin = np.array([state.rotor_speed for state in states])
+    b = np.array([state.adhesion_damping for state in states])
     with threadpool_limits(limits=1):  # small dense problems: threads only contend
-        for speed in v:
-            state = operating_state(conditions, OperatingPoint(creepage=s0, speed=speed, wheel_load=n0))
-            modes = reduced_modes(reduced, state.rotor_speed, state.adhesion_damping)
-            roots.append(modes.eigenvalues)
-            shapes.append(modes.shapes)
-            paired.append(modes.paired)
-            rotor.append(state.rotor_speed / (2.0 * np.pi))
-    start = paired[0]
+        if v.size >= MIN_TRACKED_SPEEDS:
+            modes, _ = track_speeds(reduced, spin, b)
+        else:
+            modes = [reduced_modes(reduced, w, bi) for w, bi in zip(spin, b, strict=True)]
+    roots = [m.eigenvalues for m in modes]
+    shapes = [m.shapes for m in modes]
+    rotor = spin / (2.0 * np.pi)
+    start = modes[0].paired
     count = reduced.report if count is None else min(count, reduced.size)
     lam, mac = _tracked(roots, shapes, track_by_shape(roots, shapes, start))
     lam, mac = lam[:, :count], mac[:, :count]
-    rotor_hz = np.array(rotor)
+    rotor_hz = rotor
     lines = excitation_lines(model, v, rotor_hz, **(line_options or {}))
     labels = tuple(range(1, count + 1))
     beta = lam.imag / (2 * np.pi)

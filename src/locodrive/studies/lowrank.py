@@ -58,7 +58,8 @@ of the correction) invert the basis block of the dynamic stiffness at any freque
 all points of a line are solved in one batch on all n modes (:func:`locodrive.studies.reduced.gear_forces`,
 :mod:`locodrive.studies.forces`, the arithmetic of the dense path).
 
-Used by :mod:`locodrive.studies.engine` for every line of at least :data:`MIN_LINE` points.
+Used by :mod:`locodrive.studies.engine` for every line of at least :data:`MIN_LINE` points, and along the
+speed axis by :mod:`locodrive.studies.campbell` (:func:`track_speeds`).
 """
 
 from __future__ import annotations
@@ -550,6 +551,42 @@ def track_line(
     if s_all.size > 1:
         check = _root_difference(modes[-1].eigenvalues, dense(s_all.size - 1).eigenvalues)
     return modes, check, fallbacks, iterations
+
+
+def track_speeds(
+    reduced: ReducedDrive, rotor_speeds: Sequence[float], dampings: Sequence[float]
+) -> tuple[list[ReducedModes], int]:
+    """Roots along a line of increasing spin speed (a Campbell diagram's speeds at one creepage), tracked.
+
+    The same tracking as along the creepage (:func:`track_line`), parametrized by the spin: with
+    ``omega_v = omega_0[0]`` and ``s = omega_0 / omega_v - 1`` the update ``ds omega_v G_r`` is the change
+    of the spin, and b(v) changes with the speed as b(s0) does along a creepage line.  The spin changes far
+    more along a Campbell line (a factor 20 over the speed range) than along a creepage line (2 %), so Newton
+    contracts only over small speed steps; where a step is too large the safeguards solve the point densely
+    and make it the new reference.  If the checkpoint (the last speed, dense) differs by more than
+    :data:`CHECK_TOLERANCE`, every speed is solved densely.
+
+    Parameters
+    ----------
+    reduced : ReducedDrive
+    rotor_speeds : sequence of float
+        omega_0 [rad/s] at each speed, increasing.
+    dampings : sequence of float
+        b per wheel [N m s/rad] at each speed.
+
+    Returns
+    -------
+    modes : list of ReducedModes
+        As :func:`~locodrive.studies.reduced.reduced_modes` at each speed.
+    dense : int
+        Speeds solved densely (fallbacks, or all of them after a failed checkpoint).
+    """
+    spin = np.asarray(rotor_speeds, dtype=float)
+    b = np.asarray(dampings, dtype=float)
+    modes, check, fallbacks, _ = track_line(reduced, float(spin[0]), spin / spin[0] - 1.0, b)
+    if not check <= CHECK_TOLERANCE:
+        return [reduced_modes(reduced, w, bi) for w, bi in zip(spin, b, strict=True)], spin.size
+    return modes, fallbacks
 
 
 def evaluate_line(reduced: ReducedDrive, model: DriveModel, points: Sequence[OperatingPoint]) -> LineResult:
