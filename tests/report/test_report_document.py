@@ -22,6 +22,7 @@ import pytest
 import locodrive as ld
 from locodrive.cli.main import main
 from locodrive.modelfile import builtin_text, model_from_toml
+from locodrive.report import build as report_build
 from locodrive.report import write as report_write
 from locodrive.report import write_report
 
@@ -76,7 +77,9 @@ def variant_report(tmp_path_factory):
     model_file = base / "worn.toml"
     model_file.write_text(variant_text(), encoding="utf-8")
     folder = base / "report"
-    assert main(["report", "--model", str(model_file), "-o", str(folder), "--no-studies"]) == 0
+    with pytest.MonkeyPatch.context() as patch:  # its numbers are what it is for: one mode-shape figure
+        patch.setattr(report_build, "SHAPE_MODES", 1)  # (the built-in report has them all)
+        assert main(["report", "--model", str(model_file), "-o", str(folder), "--no-studies"]) == 0
     return folder, model_file
 
 
