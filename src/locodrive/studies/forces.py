@@ -62,6 +62,8 @@ Complex = NDArray[np.complex128]
 STEP_TOLERANCE = 1e-11
 #: Steps after the first before a point is solved directly.
 MAX_STEPS = 12
+#: Points iterated together: their (points x harmonics x n) arrays then stay in the cache.
+BATCH = 16
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,7 +185,8 @@ def mesh_forces(
         for i in iterative:
             r = resolvents[i]
             groups.setdefault((r.roots.size, r.free), []).append(i)  # type: ignore[union-attr]
-        for idx in groups.values():
+        batches = [g[i : i + BATCH] for g in groups.values() for i in range(0, len(g), BATCH)]
+        for idx in batches:
             done, transfer = _iterate(
                 omega2,
                 _Velocity(*parts, wheel_factor),

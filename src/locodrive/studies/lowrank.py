@@ -101,6 +101,9 @@ REAL_AXIS_MARGIN = 1e-6
 CHECK_TOLERANCE = 1e-8
 #: Singular values of G_r below this fraction of the largest are round-off (G_r is exactly of lower rank).
 RANK_CUT = 1e-13
+#: Points finished together (left vectors, correction, pairing): their (points x 115 x 57) arrays then stay
+#: in the cache (about 1.6 MB); a whole line of 100 (10 MB) was 3-6 % slower per point.
+FINISH_BATCH = 16
 
 
 @dataclass(frozen=True, slots=True)
@@ -349,7 +352,8 @@ def _batch_modes(
         groups.setdefault((id(ref), int(np.count_nonzero(real))), []).append(i)
     out: list[ReducedModes | None] = [None] * len(tracked)
     m = reduced.size
-    for members in groups.values():
+    batches = [m[i : i + FINISH_BATCH] for m in groups.values() for i in range(0, len(m), FINISH_BATCH)]
+    for members in batches:
         ref = tracked[members[0]][0]
         lam = np.stack([tracked[i][1] for i in members])
         z = np.stack([tracked[i][2] for i in members])
