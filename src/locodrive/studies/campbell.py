@@ -267,12 +267,11 @@ def campbell_diagram(
             modes = [reduced_modes(reduced, w, bi) for w, bi in zip(spin, b, strict=True)]
     roots = [m.eigenvalues for m in modes]
     shapes = [m.shapes for m in modes]
-    rotor = spin / (2.0 * np.pi)
     start = modes[0].paired
     count = reduced.report if count is None else min(count, reduced.size)
     lam, mac = _tracked(roots, shapes, track_by_shape(roots, shapes, start))
     lam, mac = lam[:, :count], mac[:, :count]
-    rotor_hz = rotor
+    rotor_hz = spin / (2.0 * np.pi)
     lines = excitation_lines(model, v, rotor_hz, **(line_options or {}))
     labels = tuple(range(1, count + 1))
     beta = lam.imag / (2 * np.pi)

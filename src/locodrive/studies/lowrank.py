@@ -504,9 +504,10 @@ def track_line(
     -------
     modes : list of ReducedModes
     check_error : float
-        Relative root difference at the dense checkpoint (last point) [-].
+        Relative root difference at the dense checkpoint (last point) [-]; above :data:`CHECK_TOLERANCE`
+        every point is solved densely.
     fallbacks : int
-        Points solved densely because tracking was ambiguous.
+        Points solved densely because tracking was ambiguous (all of them after a failed checkpoint).
     iterations : int
         Newton steps taken over the line.
     """
@@ -554,6 +555,8 @@ def track_line(
     check = 0.0
     if s_all.size > 1:
         check = _root_difference(modes[-1].eigenvalues, dense(s_all.size - 1).eigenvalues)
+    if not check <= CHECK_TOLERANCE:  # tracking went wrong somewhere unnoticed: the whole line densely
+        return [dense(i) for i in range(s_all.size)], check, s_all.size, iterations
     return modes, check, fallbacks, iterations
 
 
@@ -586,10 +589,7 @@ def track_speeds(
         Speeds solved densely (fallbacks, or all of them after a failed checkpoint).
     """
     spin = np.asarray(rotor_speeds, dtype=float)
-    b = np.asarray(dampings, dtype=float)
-    modes, check, fallbacks, _ = track_line(reduced, float(spin[0]), spin / spin[0] - 1.0, b)
-    if not check <= CHECK_TOLERANCE:
-        return [reduced_modes(reduced, w, bi) for w, bi in zip(spin, b, strict=True)], spin.size
+    modes, _, fallbacks, _ = track_line(reduced, float(spin[0]), spin / spin[0] - 1.0, dampings)
     return modes, fallbacks
 
 
@@ -615,12 +615,11 @@ def evaluate_line(reduced: ReducedDrive, model: DriveModel, points: Sequence[Ope
     creepages = np.array([s.point.creepage for s in states])
     dampings = np.array([s.adhesion_damping for s in states])
     spin = states[0].rotor_speed / (1.0 + creepages[0])
-    check, fallbacks, iterations = np.inf, 0, 0
     if len(states) >= 2 and np.all(np.diff(creepages) > 0):
         modes, check, fallbacks, iterations = track_line(reduced, spin, creepages, dampings)
-    if not check <= CHECK_TOLERANCE:  # tracking went wrong somewhere unnoticed: the whole line densely
+    else:  # not a line that can be tracked: point by point
         modes = [reduced_modes(reduced, s.rotor_speed, s.adhesion_damping) for s in states]
-        fallbacks = len(states)
+        check, fallbacks, iterations = np.inf, len(states), 0
     results: list[ReducedPoint | None] = [None] * len(points)
     for i, result in zip(order, point_results(reduced, model, states, modes), strict=True):
         results[i] = result
